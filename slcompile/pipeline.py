@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import copyreg
 import multiprocessing
+from collections import deque
 from concurrent.futures import ProcessPoolExecutor
 from types import MappingProxyType
 from dataclasses import dataclass
-from typing import NamedTuple, Sequence
+from typing import Callable, Iterator, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.analyse import analyse
@@ -64,9 +65,11 @@ def _read_only(mapping: dict) -> MappingProxyType:
 copyreg.pickle(MappingProxyType, lambda proxy: (_read_only, (dict(proxy),)))
 
 TEXT_FORMATS = frozenset({"fsw", "swu"})
-PART_ENTRIES = 256
-"""The smallest slice of entries given to a worker process."""
 """Input formats that hold running text: several signs there make a sentence."""
+PART_ENTRIES = 128
+"""Entries compiled together (a worker's share of work at a time; what is held at once)."""
+AHEAD = 2
+"""Parts under way per worker process."""
 
 
 @dataclass(frozen=True)
@@ -110,6 +113,7 @@ class _Part(NamedTuple):
 class _Done(NamedTuple):
     document: int
     diagnostics: tuple[Diagnostic, ...]
+    clips: tuple[Clip, ...]
     signs: tuple[SolvedSign, ...]
     pauses: tuple[float, ...]
     failed: tuple[str, ...]
@@ -117,41 +121,75 @@ class _Done(NamedTuple):
 
 def compile_documents(documents: Sequence[Document], body: BodyModel,
                       options: CompileOptions = CompileOptions(),
-                      keyframes: SignKeyframes | None = None) -> Compiled:
+                      keyframes: SignKeyframes | None = None, *,
+                      on_clip: Callable[[Clip], None] | None = None) -> Compiled:
     """Compile the signs of ``documents`` (in order) into clips on ``body``; with
     ``options.jobs`` > 1 the entries are shared among that many worker processes (the result
-    is the same, byte for byte)."""
+    is the same, byte for byte).  With ``on_clip``, each clip goes to it as soon as it is made
+    (in order, the ``sentence`` last) and is not kept (``clips`` is then empty): the work is
+    done ``PART_ENTRIES`` entries at a time, so memory stays flat in the number of signs
+    (except for the signs of a text, which its sentence needs)."""
     keyframes = keyframes if keyframes is not None else load_keyframes()
-    parts = _parts(documents, options.jobs)
-    motion = MotionOptions(fps=options.fps, speed=options.speed)
-    if options.jobs > 1 and len(parts) > 1:
-        context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context) as pool:
-            done = list(pool.map(_compile_part, parts, [body.skeleton] * len(parts),
-                                 [options] * len(parts)))
-    else:
-        done = [_compile_part(part, body.skeleton, options, keyframes, body) for part in parts]
+    kept: list[Clip] = []
+    take = on_clip if on_clip is not None else kept.append
+    texts = any(document.format in TEXT_FORMATS for document in documents)
+    for_sentence = options.sentence and texts
     per_document: list[list[Diagnostic]] = [list(d.diagnostics) for d in documents]
     solved: list[SolvedSign] = []
     gaps: list[float] = []
     failed: list[str] = []
-    for result in done:
+    taken: set[str] = set()
+    for result in _results(_parts(documents, options.jobs), body, options, keyframes,
+                           for_sentence):
         per_document[result.document].extend(result.diagnostics)
-        solved.extend(result.signs)
-        gaps.extend(result.pauses)
+        for clip in result.clips:
+            taken.add(clip.name)
+            take(clip)
+        if for_sentence:
+            solved.extend(result.signs)
+            gaps.extend(result.pauses)
         failed.extend(result.failed)
     for found in per_document:
         found.sort(key=lambda d: (d.entry or 0, d.span.start if d.span else -1))
-    clips = [sign.clip() for sign in solved]
-    texts = any(document.format in TEXT_FORMATS for document in documents)
-    if options.sentence and texts and len(solved) > 1:
-        taken = {clip.name for clip in clips}
-        clips.append(sentence_clip(_unique("sentence", taken), solved, gaps, body, motion))
-    return Compiled(tuple(clips), tuple(tuple(f) for f in per_document), tuple(failed))
+    if for_sentence and len(solved) > 1:
+        motion = MotionOptions(fps=options.fps, speed=options.speed)
+        take(sentence_clip(_unique("sentence", taken), solved, gaps, body, motion))
+    return Compiled(tuple(kept), tuple(tuple(f) for f in per_document), tuple(failed))
 
 
-def _parts(documents: Sequence[Document], jobs: int) -> list[_Part]:
-    """The documents' entries in slices (several per worker, for balance), with names."""
+def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
+             keyframes: SignKeyframes, for_sentence: bool) -> Iterator[_Done]:
+    """Each part compiled, in order: here, or by ``options.jobs`` worker processes with at
+    most ``AHEAD`` parts per worker under way (so results never pile up)."""
+    if options.jobs <= 1 or len(parts) <= 1:
+        for part in parts:
+            yield _compile_part(part, body.skeleton, options, for_sentence, keyframes, body)
+        return
+    context = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context,
+                             initializer=_start_worker, initargs=(body.skeleton,)) as pool:
+        pending: deque = deque()
+        for part in parts:
+            pending.append(pool.submit(_compile_part, part, None, options, for_sentence))
+            if len(pending) >= AHEAD * options.jobs:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+
+_WORKER: dict[str, object] = {}
+"""In a worker process only: its body model and keyframes, made once by
+:func:`_start_worker` (the body model's memo of hand poses then serves every part)."""
+
+
+def _start_worker(skeleton) -> None:
+    _WORKER["body"] = BodyModel(skeleton)
+    _WORKER["keyframes"] = load_keyframes()
+
+
+def _parts(documents: Sequence[Document], jobs: int = 1) -> list[_Part]:
+    """The documents' entries in slices of ``PART_ENTRIES``, with the signs' clip names
+    (``jobs`` does not change them: the output is the same whatever it is)."""
     taken: set[str] = set()
     number = 0
     parts = []
@@ -162,8 +200,7 @@ def _parts(documents: Sequence[Document], jobs: int) -> list[_Part]:
                 if isinstance(item, Sign):
                     number += 1
                     names[(entry.number, position)] = _unique(_name(entry, number), taken)
-        size = len(document.entries) if jobs <= 1 else max(
-            PART_ENTRIES, -(-len(document.entries) // (4 * jobs)))
+        size = PART_ENTRIES
         for start in range(0, max(1, len(document.entries)), max(1, size)):
             entries = document.entries[start:start + size]
             parts.append(_Part(index, document.name, document.format, entries,
@@ -172,12 +209,13 @@ def _parts(documents: Sequence[Document], jobs: int) -> list[_Part]:
     return parts
 
 
-def _compile_part(part: _Part, skeleton, options: CompileOptions,
+def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: bool,
                   keyframes: SignKeyframes | None = None,
                   body: BodyModel | None = None) -> _Done:
-    """Check, resolve and solve one slice of entries (in a worker process or in this one)."""
-    keyframes = keyframes if keyframes is not None else load_keyframes()
-    body = body if body is not None else BodyModel(skeleton)
+    """Check, resolve and solve one slice of entries (in a worker process or in this one);
+    the solved signs come back too when a sentence needs them."""
+    keyframes = keyframes or _WORKER.get("keyframes") or load_keyframes()
+    body = body or _WORKER.get("body") or BodyModel(skeleton)
     checked = check(Document(part.name, part.format, part.entries, ()),
                     left_handed=options.left_handed)
     found = list(checked.document.diagnostics)
@@ -204,7 +242,9 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions,
             pauses.append(pause)
             pause = 0.0
     signs = solve_plans(plans, body, MotionOptions(fps=options.fps, speed=options.speed))
-    return _Done(part.document, tuple(found), tuple(signs), tuple(pauses), tuple(failed))
+    clips = tuple(sign.clip() for sign in signs)
+    return _Done(part.document, tuple(found), clips, tuple(signs) if for_sentence else (),
+                 tuple(pauses), tuple(failed))
 
 
 def _name(entry: Entry, number: int) -> str:

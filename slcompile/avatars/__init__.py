@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
 
@@ -41,6 +41,9 @@ class Avatar:
     skeleton: Skeleton
     mesh: SkinnedMesh
     morphs: tuple[MorphTarget, ...]
+    memo: dict = field(default_factory=dict, repr=False, compare=False)
+    """What later stages work out once per body and keep with it (the compiler's body model
+    with its hand poses): not part of the avatar's data."""
 
     def emit(self, clips: Iterable[Clip] = ()) -> GltfOutput:
         """The glTF of ``clips`` played on this avatar."""

@@ -83,8 +83,9 @@ def apply_limits(rotations: Mapping[str, ArrayLike], skeleton: Skeleton, *,
     """
     tolerance = np.radians(tolerance_degrees)
     clamped: dict[str, np.ndarray] = {}
-    changes: list[JointClamp] = []
     examined = 0
+    # the joints of one Euler order are clamped together, each row with its own ranges
+    groups: dict[str, list[tuple[str, np.ndarray, JointLimits]]] = {}
     for name, value in rotations.items():
         quats = check_quaternions(value, name)
         limits = skeleton.limits_of(name)
@@ -92,13 +93,32 @@ def apply_limits(rotations: Mapping[str, ArrayLike], skeleton: Skeleton, *,
         if limits is None:
             clamped[name] = quats
             continue
-        flat = quats.reshape(-1, 4)
-        result, changed, moved = _clamp_joint(flat, limits, tolerance)
-        clamped[name] = result.reshape(quats.shape)
+        groups.setdefault(limits.order, []).append((name, quats, limits))
+    moves: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for order, members in groups.items():
+        flats = [quats.reshape(-1, 4) for _, quats, _ in members]
+        counts = [len(flat) for flat in flats]
+        lo = np.repeat(np.radians([[r.lo for r in limits.ranges_in_order]
+                                   for _, _, limits in members]), counts, axis=0)
+        hi = np.repeat(np.radians([[r.hi for r in limits.ranges_in_order]
+                                   for _, _, limits in members]), counts, axis=0)
+        result, changed, moved = _clamp_rows(np.concatenate(flats), order, lo, hi, tolerance)
+        start = 0
+        for (name, quats, _), count in zip(members, counts):
+            rows = slice(start, start + count)
+            clamped[name] = result[rows].reshape(quats.shape)
+            moves[name] = (changed[rows], moved[rows])
+            start += count
+    changes: list[JointClamp] = []
+    for name in rotations:
+        if name not in moves:
+            continue
+        changed, moved = moves[name]
         if changed.any():
             degrees = np.degrees(moved[changed])
             changes.append(JointClamp(name, int(changed.sum()), float(degrees.max()),
                                       float(degrees.sum())))
+    clamped = {name: clamped[name] for name in rotations}
     return clamped, ClampReport(examined=examined, joints=tuple(changes))
 
 
@@ -125,9 +145,10 @@ def check_quaternions(value: ArrayLike, name: str = "rotation") -> np.ndarray:
     return quats
 
 
-def _clamp_joint(quats: np.ndarray, limits: JointLimits, tolerance: float
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Clamped quaternions (N, 4), which of them changed, and the angle (radians) each moved.
+def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
+                tolerance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Clamped quaternions (N, 4) of joints of Euler ``order`` with the ranges [lo, hi] (N, 3;
+    radians) of each row, which of them changed, and the angle (radians) each moved.
 
     A rotation is within the limits when one of its Euler triples is (each angle up to
     ``tolerance``); only then is it returned as given, and every other rotation is replaced and
@@ -140,19 +161,18 @@ def _clamp_joint(quats: np.ndarray, limits: JointLimits, tolerance: float
     and that rotation is at most ``tolerance`` away; otherwise it is replaced by the clamped best
     split at the lock, which moves it by about cos b rather than by however far a and c are out.
     """
-    lo = np.radians([r.lo for r in limits.ranges_in_order])
-    hi = np.radians([r.hi for r in limits.ranges_in_order])
     unit = quats / np.linalg.norm(quats, axis=-1, keepdims=True)
-    first = euler_from_quaternion(unit, limits.order)
+    first = euler_from_quaternion(unit, order)
     second = _other_euler(first)
     excess = np.minimum(_excess(first, lo, hi), _excess(second, lo, hi))
     cos_b = np.cos(first[:, 1])
     near_lock = cos_b < _NEAR_GIMBAL
     if near_lock.any():
         rows = np.flatnonzero(near_lock)
-        split = _best_gimbal_split(first[rows], lo, hi, limits.order)
-        split_excess = np.minimum(_excess(split, lo, hi), _excess(_other_euler(split), lo, hi))
-        at_lock = _angle_between(unit[rows], quaternion_from_euler(split, limits.order))
+        split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
+        split_excess = np.minimum(_excess(split, lo[rows], hi[rows]),
+                                  _excess(_other_euler(split), lo[rows], hi[rows]))
+        at_lock = _angle_between(unit[rows], quaternion_from_euler(split, order))
         inside_at_lock = (split_excess <= tolerance) & (at_lock <= tolerance)
         excess[rows[inside_at_lock]] = 0.0
         # what is outside is clamped from the split
@@ -164,10 +184,11 @@ def _clamp_joint(quats: np.ndarray, limits: JointLimits, tolerance: float
         # clamp the triple needing the smaller correction (ties: the one nearer the rest pose,
         # the same on both sides)
         both = np.stack([first[outside], second[outside]], axis=1)
-        pick = _preferred(np.stack([_excess(both[:, 0], lo, hi), _excess(both[:, 1], lo, hi)],
-                                   axis=1), both)
+        lo_out, hi_out = lo[outside], hi[outside]
+        pick = _preferred(np.stack([_excess(both[:, 0], lo_out, hi_out),
+                                    _excess(both[:, 1], lo_out, hi_out)], axis=1), both)
         angles = both[np.arange(len(both)), pick]
-        target = quaternion_from_euler(_clamp_circular(angles, lo, hi), limits.order)
+        target = quaternion_from_euler(_clamp_circular(angles, lo_out, hi_out), order)
         requested = unit[outside]
         target[np.sum(requested * target, axis=-1) < 0] *= -1  # keep the caller's hemisphere
         result[outside] = target
@@ -185,18 +206,18 @@ def _angle_between(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 def _best_gimbal_split(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray, order: str
                        ) -> np.ndarray:
     """At gimbal lock (middle angle +-90 degrees) only a + s*c is fixed: pick the split of the
-    first and last angle that lies inside their ranges, or needs the least clamping."""
+    first and last angle that lies inside their ranges (lo, hi: (N, 3)), or needs the least
+    clamping."""
     parity = 1.0 if order in _EVEN_ORDERS else -1.0
     s = -parity * np.sign(angles[:, 1])[:, None]
     fixed = angles[:, :1] + s * angles[:, 2:]
     middle = np.copysign(np.pi / 2, angles[:, 1:2])  # snapped, so that clamping is idempotent
     # the best split has an angle at a range end (or keeps the one given)
-    firsts = np.concatenate([angles[:, :1], np.broadcast_to(lo[0], fixed.shape),
-                             np.broadcast_to(hi[0], fixed.shape), fixed - s * lo[2],
-                             fixed - s * hi[2]], axis=1)
+    firsts = np.concatenate([angles[:, :1], lo[:, :1], hi[:, :1], fixed - s * lo[:, 2:],
+                             fixed - s * hi[:, 2:]], axis=1)
     candidates = np.stack([_wrap(firsts), np.broadcast_to(middle, firsts.shape),
                            _wrap(s * (fixed - firsts))], axis=-1)
-    pick = _preferred(_excess(candidates, lo, hi), candidates)
+    pick = _preferred(_excess(candidates, lo[:, None], hi[:, None]), candidates)
     return candidates[np.arange(len(angles)), pick]
 
 

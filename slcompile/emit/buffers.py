@@ -47,6 +47,31 @@ class _Chunk:
     target: int | None
 
 
+def pack(values: np.ndarray, accessor_type: str, component_type: int = FLOAT) -> np.ndarray:
+    """``values`` (shape ``(count, *SHAPES[accessor_type])``, count >= 1) as the contiguous
+    little-endian array glTF stores (MAT4 given row-major, stored column-major); ValueError
+    for a wrong shape or values the component type cannot hold."""
+    shape = SHAPES[accessor_type]
+    array = np.asarray(values)
+    if array.ndim != 1 + len(shape) or array.shape[1:] != shape or len(array) == 0:
+        raise ValueError(f"{accessor_type} accessor needs shape (count, *{shape}) with "
+                         f"count >= 1, got {array.shape}")
+    typed = np.ascontiguousarray(array, dtype=DTYPES[component_type])
+    if component_type != FLOAT and not np.array_equal(typed, array):
+        raise ValueError(f"values do not fit component type {component_type}")
+    if accessor_type == "MAT4":
+        typed = np.ascontiguousarray(typed.transpose(0, 2, 1))  # column-major
+    return typed
+
+
+def bounds_of(typed: np.ndarray) -> tuple[tuple, tuple]:
+    """Per-component ``min`` and ``max`` of a packed array, as stored (what the validator
+    reads)."""
+    flat = typed.reshape(len(typed), -1)
+    return (tuple(v.item() for v in flat.min(axis=0)),
+            tuple(v.item() for v in flat.max(axis=0)))
+
+
 class BufferBuilder:
     """Collects arrays for one glTF buffer; accessor indices are given in the order of adding."""
 
@@ -64,27 +89,14 @@ class BufferBuilder:
         """Append ``values`` (shape ``(count, *SHAPES[accessor_type])``; MAT4 as ordinary
         row-major 4x4 matrices, written column-major as glTF wants) and return the accessor
         index.  Values are cast to the component type's little-endian dtype."""
-        shape = SHAPES[accessor_type]
-        array = np.asarray(values)
-        if array.ndim != 1 + len(shape) or array.shape[1:] != shape or len(array) == 0:
-            raise ValueError(f"{accessor_type} accessor needs shape (count, *{shape}) with "
-                             f"count >= 1, got {array.shape}")
         if view is not None and target is not None:
             raise ValueError("a shared bufferView takes no target")
-        typed = np.ascontiguousarray(array, dtype=DTYPES[component_type])
-        if component_type != FLOAT and not np.array_equal(typed, array):
-            raise ValueError(f"values do not fit component type {component_type}")
-        if accessor_type == "MAT4":
-            typed = np.ascontiguousarray(typed.transpose(0, 2, 1))  # column-major
+        typed = pack(values, accessor_type, component_type)
         data = typed.tobytes()
         key = (view, accessor_type, component_type, normalized, bounds, target, data)
         if key in self._index:
             return self._index[key]
-        minimum = maximum = None
-        if bounds:
-            flat = typed.reshape(len(typed), -1)
-            minimum = tuple(v.item() for v in flat.min(axis=0))
-            maximum = tuple(v.item() for v in flat.max(axis=0))
+        minimum, maximum = bounds_of(typed) if bounds else (None, None)
         offset = 0
         if view is not None:
             offset = self._view_sizes.get(view, 0)

@@ -21,13 +21,14 @@ are built here as plain dicts, following the glTF 2.0 schema: a dictionary compi
 of thousands of accessors, and one pygltflib object each (then its ``gltf_asdict``) cost more
 than everything else together; its writers also drop empty lists inside ``extras`` and cannot
 sort keys in a .glb.  pygltflib stays the reference reader in the tests and the benchmark.
-The binary layout is :mod:`slcompile.emit.buffers`'; morph targets :mod:`slcompile.emit.morphs`'.
+The binary layout is :mod:`slcompile.emit.buffers`'; morph targets :mod:`slcompile.emit.morphs`';
+the animations :mod:`slcompile.emit.animation`'s, added one by one by
+:mod:`slcompile.emit.writer` (which also streams a large file to disk).
 """
 
 from __future__ import annotations
 
 import base64
-import json
 import struct
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,10 +42,10 @@ from slcompile.emit.buffers import (
     BufferBuilder,
 )
 from slcompile.emit.mesh import SkinnedMesh
-from slcompile.ir.pose import Clip, ClipError, JointKeys, TranslationTrack
+from slcompile.emit.writer import GltfWriter, json_text
+from slcompile.ir.pose import Clip
 
 GENERATOR = "slcompile"
-_PATH_ORDER = {"translation": 0, "rotation": 1}
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,8 +84,7 @@ class GltfOutput:
 
     def _json(self, buffer: dict) -> str:
         """Compact JSON with sorted keys."""
-        return json.dumps({**self.document, "buffers": [buffer]}, sort_keys=True,
-                          separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+        return json_text({**self.document, "buffers": [buffer]})
 
 
 def emit_gltf(skeleton: Skeleton, clips: Iterable[Clip] = (), *,
@@ -94,10 +94,21 @@ def emit_gltf(skeleton: Skeleton, clips: Iterable[Clip] = (), *,
     :mod:`slcompile.emit.morphs`).  ValueError (ClipError) for a clip that names a joint the
     skeleton lacks, a clip name used twice, times that float32 cannot keep apart, or a mesh
     named like a joint."""
+    document, blob, index = head(skeleton, mesh=mesh, morphs=morphs)
+    writer = GltfWriter(document, blob, index)
+    for clip in clips:
+        writer.add(clip)
+    return GltfOutput(*writer.result())
+
+
+def head(skeleton: Skeleton, *, mesh: SkinnedMesh | None = None, morphs: Sequence = ()
+         ) -> tuple[dict[str, Any], bytes, dict[str, int]]:
+    """The glTF JSON (without ``buffers``), buffer and node index of ``skeleton`` and its
+    skin, with ``mesh`` skinned to it and its ``morphs`` if given: everything but the
+    animations (which :class:`~slcompile.emit.writer.GltfWriter` adds)."""
     from slcompile import __version__
     from slcompile.emit.morphs import append_morph_targets
 
-    clips = tuple(clips)
     buffers = BufferBuilder()
     index = {name: i for i, name in enumerate(skeleton.names)}
     nodes = _joint_nodes(skeleton, index)
@@ -114,7 +125,6 @@ def emit_gltf(skeleton: Skeleton, clips: Iterable[Clip] = (), *,
         meshes.append(_mesh(mesh, buffers, len(skeleton)))
         nodes.append({"name": mesh.name, "mesh": 0, "skin": 0})
         scene_nodes.append(len(nodes) - 1)
-    animations = _animations(clips, index, buffers)
     accessors, views, blob = buffers.build()
     document: dict[str, Any] = {
         "asset": {"version": "2.0", "generator": f"{GENERATOR} {__version__}"},
@@ -124,9 +134,7 @@ def emit_gltf(skeleton: Skeleton, clips: Iterable[Clip] = (), *,
         document["meshes"] = meshes
         if morphs:
             blob = append_morph_targets(document, blob, morphs)
-    if animations:
-        document["animations"] = animations
-    return GltfOutput(document, blob)
+    return document, blob, index
 
 
 def write_glb(skeleton: Skeleton, clips: Iterable[Clip] = (), *,
@@ -189,72 +197,3 @@ def _exact_weights(weights: np.ndarray) -> np.ndarray:
             partial = np.float32(partial + value)
         result[row, last] = np.float32(1) - partial
     return result
-
-
-# --- animations ------------------------------------------------------------------------------
-
-def _animations(clips: Sequence[Clip], index: Mapping[str, int], buffers: BufferBuilder
-                ) -> list[dict]:
-    names: set[str] = set()
-    animations = []
-    for clip in clips:
-        if clip.name in names:
-            raise ClipError(f"clip name {clip.name!r} is used twice; names must be unique")
-        names.add(clip.name)
-        channels_of = []  # (node, path order, times accessor, output accessor, interpolation)
-        for track in clip.tracks:
-            joints = track.joints if isinstance(track, JointKeys) else (track.joint,)
-            unknown = sorted(set(joints) - set(index))
-            if unknown:
-                raise ClipError(f"clip {clip.name!r}: the skeleton has no joint(s) {unknown}")
-            times = buffers.add(_times_f32(clip, track), accessor_type="SCALAR",
-                                view="animation-input", bounds=True)
-            if isinstance(track, JointKeys):
-                outputs = _outputs(track.path, track.values, buffers)
-            elif isinstance(track, TranslationTrack):
-                outputs = _outputs("translation", np.array(track.translations_m)[None], buffers)
-            else:
-                outputs = _outputs("rotation", np.array(track.rotations_wxyz)[None], buffers)
-            for joint, output in zip(joints, outputs):
-                channels_of.append((index[joint], _PATH_ORDER[track.path], track.path, times,
-                                    output, track.interpolation))
-        channels_of.sort(key=lambda c: c[:2])
-        samplers = [{"input": c[3], "output": c[4], "interpolation": c[5]} for c in channels_of]
-        channels = [{"sampler": i, "target": {"node": c[0], "path": c[2]}}
-                    for i, c in enumerate(channels_of)]
-        animations.append({"name": clip.name, "samplers": samplers, "channels": channels,
-                           "extras": _thaw(clip.extras)})
-    return animations
-
-
-def _times_f32(clip: Clip, track) -> np.ndarray:
-    times = np.array(track.times_s, dtype=np.float32)
-    if np.any(np.diff(times) <= 0):
-        where = ", ".join(track.joints) if isinstance(track, JointKeys) else track.joint
-        raise ClipError(f"clip {clip.name!r}: {track.path} keys of {where!r} are closer "
-                        "than float32 can keep apart")
-    return times
-
-
-def _outputs(path: str, values: np.ndarray, buffers: BufferBuilder) -> list[int]:
-    """One output accessor per joint of ``values`` (J, K, 3 or 4): translations as they are,
-    rotations (w, x, y, z) as unit (x, y, z, w), each key in the hemisphere of the one before
-    (the same rotations)."""
-    if path == "translation":
-        return [buffers.add(v, accessor_type="VEC3", view="animation-output") for v in values]
-    q = values / np.linalg.norm(values, axis=-1, keepdims=True)
-    flips = np.concatenate([np.zeros((len(q), 1), bool),
-                            np.sum(q[:, 1:] * q[:, :-1], axis=-1) < 0], axis=1)
-    q = q * np.where(np.logical_xor.accumulate(flips, axis=1), -1.0, 1.0)[..., None]
-    q_xyzw = q[..., [1, 2, 3, 0]]
-    return [buffers.add(v, accessor_type="VEC4", view="animation-output") for v in q_xyzw]
-
-
-def _thaw(value: Any) -> Any:
-    """Frozen JSON data (see :func:`slcompile.ir.pose.freeze_json`) as dicts with sorted keys
-    and lists."""
-    if isinstance(value, Mapping):
-        return {key: _thaw(value[key]) for key in sorted(value)}
-    if isinstance(value, tuple):
-        return [_thaw(v) for v in value]
-    return value

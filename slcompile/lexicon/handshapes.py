@@ -452,13 +452,16 @@ def joint_rotations(shape: Handshape, side: str = "right",
     """Joint-local unit quaternions (w, x, y, z) of the posed hand joints, built in each joint's
     Euler order (the rotation :func:`slcompile.body.apply_limits` splits again)."""
     skeleton = skeleton or load_skeleton()
-    result = {}
+    by_order: dict[str, list[tuple[str, list[float]]]] = {}
     for joint, xyz in joint_angles(shape, side).items():
         order = skeleton.limits[joint].order
         by_axis = dict(zip("xyz", xyz))
-        radians = np.radians([[by_axis[a] for a in order]])
-        result[joint] = quaternion_from_euler(radians, order)[0]
-    return result
+        by_order.setdefault(order, []).append((joint, [by_axis[a] for a in order]))
+    built = {}
+    for order, rows in by_order.items():  # one conversion per Euler order
+        quats = quaternion_from_euler(np.radians([angles for _, angles in rows]), order)
+        built.update({joint: q for (joint, _), q in zip(rows, quats)})
+    return {joint: built[joint] for joint in joint_angles(shape, side)}
 
 
 def hand_points(shape: Handshape, side: str = "right",

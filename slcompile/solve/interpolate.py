@@ -16,6 +16,7 @@ import numpy as np
 from slcompile.body.limits import euler_in_box, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.quaternions import slerp
+from slcompile.solve.timing import minimum_jerk
 
 
 MEMO_POSES = 4096
@@ -111,28 +112,39 @@ class PoseInterpolator:
             out[:, index] = np.where(flip[..., None], -rebuilt, rebuilt)
         return out
 
-    def densify(self, keys: np.ndarray, times: np.ndarray
+    def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None = None,
+                least: int = 1, cut: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Keys (K, J, 4) at ``times`` (K,) with more keys inserted, by Euler-angle
         interpolation, between neighbours that a viewer's slerp would take out of the limits
-        (see :meth:`keys_needed`); also where each given key is in the result."""
+        (see :meth:`keys_needed`); also where each given key is in the result.  An interval
+        marked in ``eased`` (K - 1,) is a transition: it gets at least ``least`` intervals,
+        its keys at minimum-jerk fractions of the way (at even fractions of its time).  An
+        interval marked in ``cut`` gets no keys (it joins the keys of two signs)."""
         if len(keys) < 2 or not len(self.joints):
             return keys, times, np.arange(len(keys))
-        needed = np.ones(len(keys) - 1, int)
+        eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
+        needed = np.where(eased, least, 1)
         angles = {}
         for order, index in self._groups.items():
             if order is None:
                 continue
             angles[order] = self._angles(order, keys[:, index])
-            products = _coupling(angles[order][:-1], angles[order][1:])
-            wanted = np.ceil(np.sqrt(products.max(axis=-1) / SLERP_PRODUCT)).astype(int)
+            products = _coupling(angles[order][:-1], angles[order][1:]).max(axis=-1)
+            root = np.sqrt(products / SLERP_PRODUCT)
+            # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
+            # times the average
+            wanted = np.ceil(np.where(eased, EASE_PEAK * root, root)).astype(int)
             needed = np.maximum(needed, wanted)
+        if cut is not None:
+            needed[np.asarray(cut, bool)] = 1
         if needed.max() <= 1:
             return keys, times, np.arange(len(keys))
         # every inserted key: the pair it falls in and its fraction of the way
         pair = np.repeat(np.arange(len(needed)), needed - 1)
         step = np.concatenate([np.arange(1, n) for n in needed]).astype(float)
-        fraction = step / needed[pair]
+        uniform = step / needed[pair]
+        fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
         inserted = np.empty((len(pair), len(self.joints), 4))
         for order, index in self._groups.items():
             start, end = keys[pair][:, index], keys[pair + 1][:, index]
@@ -151,7 +163,7 @@ class PoseInterpolator:
         out_keys[positions], out_times[positions] = keys, times
         slots = positions[pair] + step.astype(int)
         out_keys[slots] = inserted
-        out_times[slots] = times[pair] + fraction * (times[pair + 1] - times[pair])
+        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         return out_keys, out_times, positions
 
 

@@ -12,7 +12,7 @@ counts add up into each clip's ``extras.clamped``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -110,15 +110,17 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
         samples = {(i, side): plan_samples(plan, side) for i, plan in enumerate(chunk)
                    for side in plan.hands}
         solved = solve_samples(samples, body)
-        done.extend(_lay_out(plan, i, samples, solved, body, options)
-                    for i, plan in enumerate(chunk))
+        laid = [_lay_out(plan, i, samples, solved, body, options)
+                for i, plan in enumerate(chunk)]
+        done.extend(_finish(sign, *keys, body, options)
+                    for sign, keys in zip(laid, _densified(laid)))
     return done
 
 
 # --- laying a sign out in time ---------------------------------------------------------------
 
 def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
-             options: MotionOptions, hurry: float = 1.0) -> SolvedSign:
+             options: MotionOptions, hurry: float = 1.0) -> _Laid:
     """The sign in time.  A sign planned longer than ``timing.MAX_SIGN_S`` (many repetitions,
     say) is laid out once more, ``hurry`` times faster (joint speeds still bound it), unless
     its dynamics mark it slow."""
@@ -175,6 +177,7 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
     times: list[int] = [0]  # in frames
     first_inner = 0
     keys: list[np.ndarray] = [rest]
+    eased: list[bool] = []  # per interval between keys: is it a transition
     segments: list[dict] = []
     frame = 0
     last_wrists = rest_wrists
@@ -185,7 +188,7 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
             approach = _transition_frames(keys[-1], poses[0], last_wrists, wrist_here[0], speed,
                                           fps, from_rest=p == 0)
             before = frame
-            frame = _ease_into(keys, times, frame, poses[0], approach, between)
+            frame = _ease_into(keys, times, eased, frame, poses[0], approach)
             if p == 0:
                 first_inner = len(keys) - 1
             if p == 0 or frame > before:
@@ -194,6 +197,7 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
                                  * phase.weight, fps)
             keys.append(poses[0])
             times.append(frame + hold)
+            eased.append(False)
             phase_spans.append((frame, frame + hold))
             segments.append(_segment(frame, frame + hold, "hold", phase))
             frame += hold
@@ -205,6 +209,7 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
             for k in range(len(poses)):
                 keys.append(poses[k])
                 times.append(start + round(duration * (k + 1) / len(poses)))
+                eased.append(False)
             frame = start + duration
             phase_spans.append((start, frame))
             segments.append(_segment(start, frame, "move", phase))
@@ -214,6 +219,7 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
         if short > 0:
             keys.append(keys[-1])
             times.append(frame + short)
+            eased.append(False)
             frame += short
             segments[-1]["f1"] = frame
             phase_spans[-1] = (phase_spans[-1][0], frame)
@@ -226,20 +232,80 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
     back = _transition_frames(keys[-1], rest, last_wrists, rest_wrists, speed, fps,
                               from_rest=True)
     end_start = frame
-    frame = _ease_into(keys, times, frame, rest, back, between)
+    frame = _ease_into(keys, times, eased, frame, rest, back)
     segments.append(_segment(end_start, frame, "transition"))
 
-    dense, dense_frames, where = between.densify(np.stack(keys), np.asarray(times, float))
+    return _Laid(plan, tuple(joints), between, np.stack(keys), np.asarray(times, float),
+                 np.array(eased, bool), first_inner, inner_last, tuple(phase_spans), frame,
+                 tuple(segments), clamped)
+
+
+class _Laid(NamedTuple):
+    """A sign laid out in time, before the keys between its poses are filled in: ``keys``
+    (K, J, 4) at ``frames`` (K,), which intervals are transitions (``eased``, K - 1)."""
+
+    plan: Plan
+    joints: tuple[str, ...]
+    between: PoseInterpolator
+    keys: np.ndarray
+    frames: np.ndarray
+    eased: np.ndarray
+    first_inner: int
+    inner_last: int
+    phase_spans: tuple[tuple[int, int], ...]
+    end: int
+    segments: tuple[dict, ...]
+    clamped: int
+
+
+def _densified(laid: list[_Laid]) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Every sign's keys densified (:meth:`PoseInterpolator.densify`; transitions eased),
+    the signs over the same joints in one call: their keys end to end, nothing inserted
+    between one sign's last key and the next one's first."""
+    done: list = [None] * len(laid)
+    groups: dict[int, list[int]] = {}
+    for i, sign in enumerate(laid):
+        groups.setdefault(id(sign.between), []).append(i)
+    least = len(timing.EASE_FRACTIONS) + 1
+    for members in groups.values():
+        between = laid[members[0]].between
+        if not between.joints:
+            for i in members:
+                done[i] = (laid[i].keys, laid[i].frames, np.arange(len(laid[i].keys)))
+            continue
+        keys = np.concatenate([laid[i].keys for i in members])
+        frames = np.concatenate([laid[i].frames for i in members])
+        eased = np.concatenate([np.append(laid[i].eased, False) for i in members])[:-1]
+        cut = np.concatenate([np.append(np.zeros(len(laid[i].eased), bool), True)
+                              for i in members])[:-1]
+        dense, dense_frames, where = between.densify(keys, frames, eased, least=least,
+                                                     cut=cut)
+        start = 0
+        for i in members:
+            count = len(laid[i].keys)
+            first, last = where[start], where[start + count - 1]
+            done[i] = (dense[first:last + 1], dense_frames[first:last + 1],
+                       where[start:start + count] - first)
+            start += count
+    return done
+
+
+def _finish(laid: _Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.ndarray,
+            body: BodyModel, options: MotionOptions) -> SolvedSign:
+    """The solved sign from its densified keys: the joints that move, its face, extras."""
+    plan, joints, fps = laid.plan, laid.joints, options.fps
     times_s = dense_frames / fps
-    rotations = np.transpose(dense, (1, 0, 2)) if joints else np.zeros((0, len(times), 4))
+    rotations = np.transpose(dense, (1, 0, 2)) if joints else np.zeros((0, len(dense), 4))
     moving = np.any(np.abs(rotations - rotations[:, :1]) > 1e-9, axis=(1, 2)) \
         if joints else np.zeros(0, bool)
     kept = tuple(j for j, m in zip(joints, moving) if m)
     rotations = rotations[moving]
-    face, face_clamped = face_tracks(plan, phase_spans, frame, fps, body.skeleton)
+    face, face_clamped = face_tracks(plan, list(laid.phase_spans), laid.end, fps,
+                                     body.skeleton)
     kept, rotations, face = _merge_shared(kept, times_s, rotations, face)
-    segment_dicts = tuple(_seconds(s, fps) for s in segments)
-    extras = {"source": plan.source, "segments": segment_dicts, "clamped": clamped + face_clamped}
+    segment_dicts = tuple(_seconds(s, fps) for s in laid.segments)
+    clamped = laid.clamped + face_clamped
+    extras = {"source": plan.source, "segments": segment_dicts, "clamped": clamped}
     if plan.gloss is not None:
         extras["gloss"] = plan.gloss
     if plan.entry is not None:
@@ -248,11 +314,10 @@ def _lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
         extras["origin"] = plan.origin
     if not kept and not face:  # nothing moves: keep the root still so the clip has a track
         kept = ("HumanoidRoot",)
-        rotations = np.tile([1.0, 0.0, 0.0, 0.0], (1, len(times), 1))
+        rotations = np.tile([1.0, 0.0, 0.0, 0.0], (1, len(times_s), 1))
+    inner = (int(where[min(laid.first_inner, laid.inner_last)]), int(where[laid.inner_last]))
     return SolvedSign(plan=plan, joints=kept, times=times_s, rotations=rotations, face=face,
-                      segments=segment_dicts, clamped=clamped + face_clamped,
-                      inner=(int(where[min(first_inner, inner_last)]), int(where[inner_last])),
-                      extras=extras)
+                      segments=segment_dicts, clamped=clamped, inner=inner, extras=extras)
 
 
 def _rows_by_phase(rows: list[Sample]) -> dict[int, list[int]]:
@@ -321,20 +386,16 @@ def _transition_frames(a: np.ndarray, b: np.ndarray, wrists_a: np.ndarray,
                          minimum=len(timing.EASE_FRACTIONS) + 1)
 
 
-def _ease_into(keys: list, times: list, frame: int, target: np.ndarray, duration: int,
-               between: PoseInterpolator) -> int:
-    """Keys from the last pose to ``target`` over ``duration`` frames at minimum-jerk
-    fractions, as many as the limits need (between frames where there are more than frames);
-    returns the frame where ``target`` is reached."""
+def _ease_into(keys: list, times: list, eased: list, frame: int, target: np.ndarray,
+               duration: int) -> int:
+    """A transition from the last pose to ``target`` over ``duration`` frames (its eased
+    keys come with the densifying, :meth:`PoseInterpolator.densify`); returns the frame where
+    ``target`` is reached."""
     if duration == 0:
         return frame
-    start = keys[-1]
-    needed = max(len(timing.EASE_FRACTIONS) + 1, between.keys_needed(start, target))
-    uniform = np.arange(1, needed) / needed
-    keys.extend(between.between(start, target, timing.minimum_jerk(uniform)))
-    times.extend((frame + duration * uniform).tolist())
     keys.append(target)
     times.append(frame + duration)
+    eased.append(True)
     return frame + duration
 
 

@@ -160,14 +160,27 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray) 
     d = LEEWAY_M
     moves = np.array([(0, 0, 0), (out * d, 0, 0), (-out * d, 0, 0), (0, -d, 0), (0, d, 0),
                       (0, 0, d), (out * d, 0, d), (out * d, -d, 0)], float)
-    k, n = len(moves), len(targets)
-    tried = solve_arms(body.skeleton, side, (targets[None] + moves[:, None]).reshape(-1, 3),
-                       np.tile(hands, (k, 1, 1)))
-    achieved = tried.hand.reshape(k, n, 3, 3)
-    cos = (np.einsum("knij,nij->kn", achieved, hands) - 1) / 2
-    error = np.arccos(np.clip(cos, -1.0, 1.0))
-    score = error + LEEWAY_COST * np.linalg.norm(moves, axis=-1)[:, None]
-    return moves[np.argmin(score, axis=0)]
+    cost = LEEWAY_COST * np.linalg.norm(moves, axis=-1)
+    chosen = np.zeros_like(targets)
+    # a hold turned within the cheapest move's cost of what is written stays where it is
+    error = _turn_error(body, side, targets[None], hands)[0]
+    rows = np.flatnonzero(error > cost[1:].min())
+    if not len(rows):
+        return chosen
+    error = np.concatenate([error[rows][None], _turn_error(
+        body, side, targets[rows][None] + moves[1:, None], hands[rows])])
+    chosen[rows] = moves[np.argmin(error + cost[:, None], axis=0)]
+    return chosen
+
+
+def _turn_error(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray
+                ) -> np.ndarray:
+    """For wrist targets (k, n, 3) and hand orientations (n, 3, 3), the angle (k, n) between
+    the hand the arm reaches and the one asked for."""
+    k, n = targets.shape[:2]
+    tried = solve_arms(body.skeleton, side, targets.reshape(-1, 3), np.tile(hands, (k, 1, 1)))
+    cos = (np.einsum("knij,nij->kn", tried.hand.reshape(k, n, 3, 3), hands) - 1) / 2
+    return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
 def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: np.ndarray,

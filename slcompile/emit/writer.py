@@ -1,0 +1,280 @@
+"""Adding clips to a glTF one at a time, in memory or spooled to disk: :class:`GltfWriter`.
+
+Owns the animation part of the file's layout and its serialisation.  The writer starts from a
+*head* (the glTF JSON and buffer of the skeleton, skin, mesh and morph targets, which
+:func:`slcompile.emit.gltf.emit_gltf` builds) and appends each clip's arrays to two shared
+bufferViews after it, ``animation-input`` (times) and ``animation-output`` (values), and its
+accessors and animation object to the document.  Identical arrays among the last
+``RECENT_ARRAYS`` written share one accessor.
+
+With ``spool=True`` the arrays and the JSON of accessors and animations go to temporary files
+as they are made, so that memory stays flat however many clips a file holds; :meth:`write`
+then streams the .glb (or .gltf) out.  Without it they are kept in memory for
+:meth:`result`.  Both give the same bytes: the JSON is compact with sorted keys (as
+:func:`json_text` writes it) and the pieces are spliced into it in the same order.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import io
+import json
+import struct
+import tempfile
+from typing import Any, BinaryIO, Mapping
+
+from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, animation_of
+from slcompile.emit.buffers import ALIGNMENT, FLOAT, bounds_of, pack
+from slcompile.ir.pose import Clip, ClipError
+
+RECENT_ARRAYS = 65536
+"""How many recently written arrays are remembered for sharing (bounded: memory stays flat)."""
+COPY_BYTES = 1 << 20
+DATA_URI = "data:application/octet-stream;base64,"
+
+
+def json_text(value: Any) -> str:
+    """The glTF's JSON form: compact, sorted keys, no NaN, UTF-8 text as it is."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False,
+                      ensure_ascii=False)
+
+
+class _Store:
+    """Bytes appended in order, in memory or in a temporary file."""
+
+    def __init__(self, spool: bool) -> None:
+        self.file: BinaryIO = tempfile.TemporaryFile() if spool else io.BytesIO()
+        self.size = 0
+
+    def append(self, data: bytes) -> None:
+        self.file.write(data)
+        self.size += len(data)
+
+    def copy_to(self, out: BinaryIO) -> None:
+        self.file.seek(0)
+        while chunk := self.file.read(COPY_BYTES):
+            out.write(chunk)
+        self.file.seek(0, io.SEEK_END)
+
+    def chunks(self):
+        self.file.seek(0)
+        while chunk := self.file.read(COPY_BYTES):
+            yield chunk
+        self.file.seek(0, io.SEEK_END)
+
+    def close(self) -> None:
+        self.file.close()
+
+
+class _Items:
+    """JSON objects of one top-level array: kept as objects, or as comma-joined text on disk."""
+
+    def __init__(self, spool: bool) -> None:
+        self.objects: list[dict] | None = None if spool else []
+        self.text = _Store(True) if spool else None
+        self.count = 0
+
+    def append(self, item: dict) -> None:
+        if self.objects is not None:
+            self.objects.append(item)
+        else:
+            self.text.append(((b"," if self.count else b"") + json_text(item).encode()))
+        self.count += 1
+
+    def close(self) -> None:
+        if self.text is not None:
+            self.text.close()
+
+
+class GltfWriter:
+    """A glTF being written: the head ``document`` (JSON without ``buffers``; not changed) and
+    ``blob`` (its buffer, a multiple of 4 bytes), nodes by joint name in ``index``."""
+
+    def __init__(self, document: Mapping[str, Any], blob: bytes, index: Mapping[str, int], *,
+                 spool: bool = False) -> None:
+        if len(blob) % ALIGNMENT:
+            raise ValueError("the head buffer must be a multiple of 4 bytes")
+        self._head = dict(document)
+        self._blob = blob
+        self._index = index
+        self._views = {INPUT_VIEW: _Store(spool), OUTPUT_VIEW: _Store(spool)}
+        self._view_number = {INPUT_VIEW: len(document["bufferViews"]),
+                             OUTPUT_VIEW: len(document["bufferViews"]) + 1}
+        self._accessors = _Items(spool)
+        self._animations = _Items(spool)
+        self._first = len(document["accessors"])
+        self._recent: dict[bytes, int] = {}
+        self._names: set[str] = set()
+
+    def __enter__(self) -> GltfWriter:
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.close()
+
+    @property
+    def clips(self) -> int:
+        return self._animations.count
+
+    def add(self, clip: Clip) -> None:
+        """Append one clip (ClipError for a name used before or a joint the skeleton lacks;
+        then nothing of it is written)."""
+        if clip.name in self._names:
+            raise ClipError(f"clip name {clip.name!r} is used twice; names must be unique")
+        staged: list[tuple[str, bytes, dict]] = []
+        staged_keys: dict[bytes, int] = {}
+        sizes = {view: store.size for view, store in self._views.items()}
+
+        def add(values, *, accessor_type: str, view: str, bounds: bool = False) -> int:
+            typed = pack(values, accessor_type, FLOAT)
+            data = typed.tobytes()
+            key = hashlib.blake2b(data, digest_size=16, person=view.encode()[:16]).digest() \
+                + accessor_type.encode() + bytes([bounds])
+            found = staged_keys.get(key, self._recent.get(key))
+            if found is not None:
+                return found
+            accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
+                        "componentType": FLOAT, "count": len(typed), "type": accessor_type}
+            if bounds:
+                minimum, maximum = bounds_of(typed)
+                accessor["min"], accessor["max"] = list(minimum), list(maximum)
+            padded = data + b"\0" * (-len(data) % ALIGNMENT)
+            sizes[view] += len(padded)
+            number = self._first + self._accessors.count + len(staged)
+            staged.append((view, padded, accessor))
+            staged_keys[key] = number
+            return number
+
+        animation = animation_of(clip, self._index, add)
+        for view, padded, accessor in staged:
+            self._views[view].append(padded)
+            self._accessors.append(accessor)
+        for key, number in staged_keys.items():
+            if len(self._recent) >= RECENT_ARRAYS:
+                del self._recent[next(iter(self._recent))]
+            self._recent[key] = number
+        self._animations.append(animation)
+        self._names.add(clip.name)
+
+    # --- the finished file -------------------------------------------------------------
+
+    def _document(self, accessors: Any, animations: Any) -> dict:
+        document = dict(self._head)
+        document["accessors"] = accessors
+        views = list(self._head["bufferViews"])
+        if self._animations.count:
+            offset = len(self._blob)
+            for view in (INPUT_VIEW, OUTPUT_VIEW):
+                views.append({"buffer": 0, "byteOffset": offset,
+                              "byteLength": self._views[view].size})
+                offset += self._views[view].size
+            document["animations"] = animations
+        document["bufferViews"] = views
+        return document
+
+    @property
+    def _length(self) -> int:
+        return len(self._blob) + sum(store.size for store in self._views.values())
+
+    def result(self) -> tuple[dict, bytes]:
+        """The whole document (without ``buffers``) and buffer, in memory (not spooled)."""
+        if self._accessors.objects is None:
+            raise ValueError("a spooled writer has no result in memory; use write()")
+        document = self._document(list(self._head["accessors"]) + self._accessors.objects,
+                                  list(self._animations.objects))
+        blob = self._blob + b"".join(store.file.getvalue() for store in self._views.values())
+        return document, blob
+
+    def write(self, out: BinaryIO, fmt: str = "glb") -> int:
+        """Write the file to ``out`` as .glb or (``fmt="gltf"``) .gltf text with the buffer as
+        a data URI; returns the bytes written."""
+        marks = {"accessors": "\u0001A", "animations": "\u0001B", "uri": "\u0001U"}
+        buffer: dict[str, Any] = {"byteLength": self._length}
+        if fmt == "gltf":
+            buffer["uri"] = marks["uri"]
+        elif fmt != "glb":
+            raise ValueError("fmt must be glb or gltf")
+        frame = json_text({**self._document(marks["accessors"], marks["animations"]),
+                           "buffers": [buffer]})
+        head_accessors = ",".join(json_text(a) for a in self._head["accessors"])
+        pieces: list[bytes | _Store | tuple] = []
+        rest = frame
+        for name in ("accessors", "animations", "uri"):
+            mark = json_text(marks[name])
+            if mark not in rest:
+                continue
+            before, rest = rest.split(mark, 1)
+            pieces.append(before.encode())
+            if name == "accessors":
+                joiner = "," if head_accessors and self._accessors.count else ""
+                pieces.append(("[" + head_accessors + joiner).encode())
+                pieces.append(self._text_of(self._accessors))
+                pieces.append(b"]")
+            elif name == "animations":
+                pieces.append(b"[")
+                pieces.append(self._text_of(self._animations))
+                pieces.append(b"]")
+            else:
+                pieces.append(b'"' + DATA_URI.encode())
+                pieces.append(("base64",))
+                pieces.append(b'"')
+        pieces.append(rest.encode())
+        base64_size = 4 * -(-self._length // 3)
+        size = sum(_size(p, base64_size) for p in pieces)
+        if fmt == "gltf":
+            for piece in pieces:
+                self._put(out, piece)
+            out.write(b"\n")
+            return size + 1
+        padding = -size % 4
+        total = 12 + 8 + size + padding + 8 + self._length
+        out.write(struct.pack("<4sII", b"glTF", 2, total))
+        out.write(struct.pack("<I4s", size + padding, b"JSON"))
+        for piece in pieces:
+            self._put(out, piece)
+        out.write(b" " * padding)
+        out.write(struct.pack("<I4s", self._length, b"BIN\0"))
+        out.write(self._blob)
+        for store in self._views.values():
+            store.copy_to(out)
+        return total
+
+    def _text_of(self, items: _Items):
+        if items.objects is not None:
+            return ",".join(json_text(item) for item in items.objects).encode()
+        return items.text
+
+    def _put(self, out: BinaryIO, piece) -> None:
+        if isinstance(piece, bytes):
+            out.write(piece)
+        elif isinstance(piece, _Store):
+            piece.copy_to(out)
+        else:  # the buffer as base64, encoded in runs of whole 3-byte groups
+            carry = b""
+            for chunk in self._buffer_chunks():
+                chunk = carry + chunk
+                cut = len(chunk) - len(chunk) % 3
+                out.write(base64.b64encode(chunk[:cut]))
+                carry = chunk[cut:]
+            out.write(base64.b64encode(carry))
+
+    def _buffer_chunks(self):
+        yield self._blob
+        for store in self._views.values():
+            yield from store.chunks()
+
+    def close(self) -> None:
+        for store in self._views.values():
+            store.close()
+        self._accessors.close()
+        self._animations.close()
+
+
+def _size(piece, base64_size: int) -> int:
+    if isinstance(piece, bytes):
+        return len(piece)
+    if isinstance(piece, _Store):
+        return piece.size
+    return base64_size
+
