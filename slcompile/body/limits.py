@@ -128,7 +128,7 @@ def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) 
     range reaches past 90 degrees (a shoulder raised above its height) has its pose there."""
     angles = euler_from_quaternion(quats, order)
     other = _other_euler(angles)
-    better = _excess(other, lo, hi) < _excess(angles, lo, hi) - 1e-12
+    better = box_excess(other, lo, hi) < box_excess(angles, lo, hi) - 1e-12
     return np.where(better[:, None], other, angles)
 
 
@@ -164,14 +164,14 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     unit = quats / np.linalg.norm(quats, axis=-1, keepdims=True)
     first = euler_from_quaternion(unit, order)
     second = _other_euler(first)
-    excess = np.minimum(_excess(first, lo, hi), _excess(second, lo, hi))
+    excess = np.minimum(box_excess(first, lo, hi), box_excess(second, lo, hi))
     cos_b = np.cos(first[:, 1])
     near_lock = cos_b < _NEAR_GIMBAL
     if near_lock.any():
         rows = np.flatnonzero(near_lock)
         split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
-        split_excess = np.minimum(_excess(split, lo[rows], hi[rows]),
-                                  _excess(_other_euler(split), lo[rows], hi[rows]))
+        split_excess = np.minimum(box_excess(split, lo[rows], hi[rows]),
+                                  box_excess(_other_euler(split), lo[rows], hi[rows]))
         at_lock = _angle_between(unit[rows], quaternion_from_euler(split, order))
         inside_at_lock = (split_excess <= tolerance) & (at_lock <= tolerance)
         excess[rows[inside_at_lock]] = 0.0
@@ -185,8 +185,8 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
         # the same on both sides)
         both = np.stack([first[outside], second[outside]], axis=1)
         lo_out, hi_out = lo[outside], hi[outside]
-        pick = _preferred(np.stack([_excess(both[:, 0], lo_out, hi_out),
-                                    _excess(both[:, 1], lo_out, hi_out)], axis=1), both)
+        pick = _preferred(np.stack([box_excess(both[:, 0], lo_out, hi_out),
+                                    box_excess(both[:, 1], lo_out, hi_out)], axis=1), both)
         angles = both[np.arange(len(both)), pick]
         target = quaternion_from_euler(_clamp_circular(angles, lo_out, hi_out), order)
         requested = unit[outside]
@@ -217,7 +217,7 @@ def _best_gimbal_split(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray, order
                              fixed - s * hi[:, 2:]], axis=1)
     candidates = np.stack([_wrap(firsts), np.broadcast_to(middle, firsts.shape),
                            _wrap(s * (fixed - firsts))], axis=-1)
-    pick = _preferred(_excess(candidates, lo[:, None], hi[:, None]), candidates)
+    pick = _preferred(box_excess(candidates, lo[:, None], hi[:, None]), candidates)
     return candidates[np.arange(len(angles)), pick]
 
 
@@ -248,7 +248,7 @@ def _outside(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
     return ~inside, to_lo, to_hi
 
 
-def _excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Sum over the three angles of how far each lies outside its range (radians)."""
     outside, to_lo, to_hi = _outside(angles, lo, hi)
     return np.where(outside, np.minimum(to_lo, to_hi), 0.0).sum(axis=-1)

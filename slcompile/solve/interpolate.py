@@ -4,7 +4,9 @@ A limited joint's range is a box in its Euler angles (``lexicon/skeleton/limits.
 straight line between two poses in those angles never leaves it, where a slerp between the same
 two rotations can (an elbow turned from rest to Rx(flexion) Ry(pronation) passes through
 rotations with some of the locked z).  :class:`PoseInterpolator` therefore interpolates each
-limited joint's Euler angles and slerps only the free ones.
+limited joint's Euler angles and slerps only the free ones; :meth:`~PoseInterpolator.densify`
+puts keys between poses as the bound on a slerp's straying asks (the products of angle
+changes), or fewer where the slerps between fewer keys are checked to stay inside.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import euler_in_box, quaternion_from_euler
+from slcompile.body.limits import box_excess, euler_in_box, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
@@ -24,6 +26,12 @@ GIMBAL_FLOOR = 0.45
 """The cosine of the middle angle below which intervals are weighted as if at it (lower adds
 keys near gimbal lock: 0.2 gave the same plausibility with twice the keys)."""
 EASE_PEAK = 1.875
+INSIDE_RADIANS = np.radians(0.25)
+"""How far outside its box a joint's slerp may be where :meth:`PoseInterpolator.densify`
+checks it (the conformance judge's tolerance is 0.5 degrees)."""
+FEWER_STEPS = (0.0, 0.25, 0.5)
+"""Shares of the bound's step count tried, in turn, before the bound is used (measured on
+the dev dictionary: 40% fewer keys, the same plausibility)."""
 SLERP_PRODUCT = 0.02
 """Largest product of two Euler-angle changes (radians squared) between neighbouring keys:
 the slerp between them strays from the limits' box by about an eighth of it (measured: 0.127
@@ -125,19 +133,33 @@ class PoseInterpolator:
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
         needed = np.where(eased, least, 1)
-        angles = {}
+        angles, coupled = {}, {}
         for order, index in self._groups.items():
             if order is None:
                 continue
             angles[order] = self._angles(order, keys[:, index])
-            products = _coupling(angles[order][:-1], angles[order][1:]).max(axis=-1)
-            root = np.sqrt(products / SLERP_PRODUCT)
+            coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
+            root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
             # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
             # times the average
             wanted = np.ceil(np.where(eased, EASE_PEAK * root, root)).astype(int)
             needed = np.maximum(needed, wanted)
+        base = np.where(eased, least, 1)
         if cut is not None:
             needed[np.asarray(cut, bool)] = 1
+            base[np.asarray(cut, bool)] = 1
+        # the bound is loose (a slerp near the box's middle stays inside it): fewer steps
+        # where the slerps between them are checked to stay inside
+        for share in FEWER_STEPS:
+            more = np.flatnonzero(needed > base)
+            if not len(more):
+                break
+            fewer = np.maximum(base[more], np.ceil(needed[more] * share).astype(int))
+            trial = more[fewer < needed[more]]
+            fewer = fewer[fewer < needed[more]]
+            if len(trial):
+                inside = self._slerps_inside(angles, coupled, trial, fewer, eased[trial])
+                needed[trial[inside]] = fewer[inside]
         if needed.max() <= 1:
             return keys, times, np.arange(len(keys))
         # every inserted key: the pair it falls in and its fraction of the way
@@ -165,6 +187,40 @@ class PoseInterpolator:
         out_keys[slots] = inserted
         out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         return out_keys, out_times, positions
+
+
+    def _slerps_inside(self, angles: dict, coupled: dict, pairs: np.ndarray,
+                       counts: np.ndarray, eased: np.ndarray) -> np.ndarray:
+        """For the intervals ``pairs`` (after key ``pairs[i]``), split into ``counts[i]``
+        steps (at minimum-jerk fractions where ``eased``), whether a viewer's slerp between
+        the steps stays within the box of every joint that the bound does not already clear
+        (``coupled``: its products per interval and joint), up to ``INSIDE_RADIANS`` halfway
+        through each step (where a slerp strays furthest)."""
+        step = np.concatenate([np.arange(n + 1) for n in counts]).astype(float)
+        interval = np.repeat(np.arange(len(pairs)), counts + 1)
+        uniform = step / counts[interval]
+        fraction = np.where(eased[interval], minimum_jerk(uniform), uniform)
+        pair = pairs[interval]
+        starts = np.flatnonzero(step < counts[interval])  # each step: from a point to the next
+        inside = np.ones(len(pairs), bool)
+        for order, index in self._groups.items():
+            if order is None:
+                continue
+            columns = np.flatnonzero(coupled[order][pairs].max(axis=0) > SLERP_PRODUCT)
+            if not len(columns):
+                continue
+            first = angles[order][pair][:, columns]
+            points = first + fraction[:, None, None] * (angles[order][pair + 1][:, columns]
+                                                        - first)
+            quats = quaternion_from_euler(points.reshape(-1, 3), order).reshape(
+                len(points), len(columns), 4)
+            halfway = slerp(quats[starts], quats[starts + 1], 0.5).reshape(-1, 4)
+            lo, hi = self._boxes[order]
+            lo, hi = np.tile(lo[columns], (len(starts), 1)), np.tile(hi[columns], (len(starts), 1))
+            excess = box_excess(euler_in_box(halfway, order, lo, hi), lo, hi)
+            worst = excess.reshape(len(starts), len(columns)).max(axis=1)
+            inside[interval[starts][worst > INSIDE_RADIANS]] = False
+        return inside
 
 
 def _coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
