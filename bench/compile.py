@@ -8,8 +8,9 @@ Measures, in one run on this machine:
   the ratio to it;
 * a 10-sign sentence compiled in-process (best of 20);
 * one ``slcompile compile`` CLI call for one sign (a fresh process, best of 5);
-* peak memory (resident set size) of compiling 1,000 and then all signs, each in a fresh
-  process, to see whether memory stays flat in the number of signs.
+* peak memory (resident set size) of compiling 1,000, 5,000 and then all signs to a file
+  (streamed, as the command line does), each in a fresh process, to see whether memory stays
+  flat in the number of signs.
 
 Run: ``python bench/compile.py [--dictionary PATH]``.
 """
@@ -36,20 +37,20 @@ SENTENCE = ("AS14c20S27106M518x529S14c20481x471S27106503x489 "
             "AS11541S1154aS20600M524x521S11541500x494S1154a477x496S20600491x479 "
             "AS10011S20500S2ff00M539x529S20500502x518S10011518x499S2ff00482x483")
 _CHILD = """
-import sys
+import sys, tempfile
 from slcompile.syntax import parse
-from slcompile.compiler import choose_avatar, compile_to_gltf
+from slcompile.compiler import choose_avatar, compile_to_file
 entries = sys.stdin.read()
 document = parse(entries)
-out = compile_to_gltf([document], avatar=choose_avatar("man"), mesh=False)
-out.gltf.glb()
+with tempfile.TemporaryFile() as out:
+    compile_to_file([document], out, avatar=choose_avatar("man"), mesh=False)
 # VmHWM, not ru_maxrss: ru_maxrss keeps the parent's peak across fork and exec
 peak = next(line for line in open("/proc/self/status") if line.startswith("VmHWM"))
 print(len(document.entries), peak.split()[1])
 """
 
 
-def _spml_subset(text: str, count: int) -> str:
+def spml_subset(text: str, count: int) -> str:
     head, _, body = text.partition("<entry")
     entries = ("<entry" + body).split("<entry")[1:]
     chosen = "".join("<entry" + e for e in entries[:count])
@@ -65,20 +66,22 @@ def main() -> None:
     sys.path.insert(0, str(ROOT))
     import pygltflib
 
-    from slcompile.compiler import choose_avatar, compile_to_gltf
+    from slcompile.compiler import choose_avatar, compile_to_file, compile_to_gltf
     from slcompile.pipeline import CompileOptions
     from slcompile.syntax import parse
 
     text = args.dictionary.read_text(encoding="utf-8")
     man = choose_avatar("man")
-    for jobs in (1, 2):
+    for jobs in (1, 2):  # what `slcompile compile --no-mesh -o FILE` does, streamed to a file
         start = time.perf_counter()
         document = parse(text)
-        output = compile_to_gltf([document], avatar=man, mesh=False,
-                                 options=CompileOptions(jobs=jobs))
-        data = output.gltf.glb()
+        with tempfile.TemporaryFile() as out:
+            written = compile_to_file([document], out, avatar=man, mesh=False,
+                                      options=CompileOptions(jobs=jobs))
+            out.seek(0)
+            data = out.read()
         seconds = time.perf_counter() - start
-        signs = output.clips
+        signs = written.clips
         print(f"dictionary, --jobs {jobs}: {len(document.entries):,} entries, {signs:,} clips, "
               f"{len(data) / 1e6:.1f} MB in {seconds:.2f} s = {signs / seconds:,.0f} signs/s "
               f"(target: <= 10 s on 2 cores, >= 1,000 signs/s)", flush=True)
@@ -105,8 +108,8 @@ def main() -> None:
                                                  cwd=ROOT)) for _ in range(5))
     print(f"one sign through the CLI (with the avatar's mesh): {best:.2f} s (target <= 0.6 s)")
 
-    for count in (1000, len(document.entries)):  # a fresh process each
-        child = subprocess.run([sys.executable, "-c", _CHILD], input=_spml_subset(text, count),
+    for count in (1000, 5000, len(document.entries)):  # a fresh process each, --jobs 1
+        child = subprocess.run([sys.executable, "-c", _CHILD], input=spml_subset(text, count),
                                capture_output=True, text=True, cwd=ROOT, check=True)
         read, peak = child.stdout.split()[-2:]
         print(f"peak memory compiling {int(read):,} entries to one file: "

@@ -55,6 +55,30 @@ def _documents(inputs: Iterable[str], fmt: str | None, max_bytes: int) -> Iterat
         yield parse(source.text, name=source.name, fmt=fmt), source.text
 
 
+def _inputs_and_inline(inputs: Iterable[str], inline: Iterable[str], fmt: str | None,
+                       max_bytes: int) -> tuple[list[Document], list[str | None]]:
+    """The documents of INPUTS and of the --fsw texts, with their source texts."""
+    documents, texts = [], []
+    for document, text in _documents(inputs, fmt, max_bytes):
+        documents.append(document)
+        texts.append(text)
+    for number, text in enumerate(inline, start=1):
+        documents.append(parse(text, name=f"--fsw#{number}", fmt=fmt))
+        texts.append(text)
+    return documents, texts
+
+
+def _avatar_or_exit(name: str):
+    """The avatar ``name`` names (see ``compiler.choose_avatar``), or exit 1 reporting why."""
+    from slcompile.compiler import AvatarError, choose_avatar
+
+    try:
+        return choose_avatar(name)
+    except AvatarError as exc:
+        _report([exc.diagnostic], "slcompile", None)
+        sys.exit(1)
+
+
 def _report(diagnostics: Iterable[Diagnostic], name: str, text: str | None, out=None) -> None:
     for diagnostic in diagnostics:
         click.echo(render(diagnostic, name, text), err=out is None, file=out)
@@ -105,6 +129,7 @@ def parse_command(inputs: tuple[str, ...], fmt: str | None, max_bytes: int, as_j
             _report(document.diagnostics, document.name, text)
         else:
             _report((d for d in document.diagnostics if d.entry is None), document.name, text)
+            _document_json(document)
         failed += document.has_errors
     sys.exit(_exit_code(failed))
 
@@ -140,10 +165,19 @@ def _check_json(checked) -> None:
             {"item": position, **reading_dict(reading, describe(reading))}
             for (number, position), reading in checked.readings.items() if number == entry.number]
         click.echo(json.dumps(out, ensure_ascii=False))
-    for diagnostic in document.diagnostics:
-        if diagnostic.entry is None:
-            click.echo(json.dumps({"source": document.name, "entry": None,
-                                   "diagnostics": [diagnostic.as_dict()]}))
+    _document_json(document)
+
+
+def _document_json(document: Document) -> None:
+    """One NDJSON object (``entry`` null) for a document's own diagnostics, if it has any."""
+    found = [d for d in document.diagnostics if d.entry is None]
+    if found:
+        status = "error" if any(d.is_error for d in found) else "warning" if any(
+            d.severity.value == "warning" for d in found) else "ok"
+        click.echo(json.dumps({"source": document.name, "format": document.format,
+                               "entry": None, "status": status,
+                               "diagnostics": [d.as_dict() for d in found]},
+                              ensure_ascii=False))
 
 
 def _check_text(checked, text: str | None, problems_only: bool) -> None:
@@ -211,34 +245,33 @@ def _timing_options(function):
     return function
 
 
-def _write(output, path: str) -> None:
-    if path == "-":
-        sys.stdout.buffer.write(output.glb())
-        sys.stdout.buffer.flush()
-        return
-    data = output.glb() if Path(path).suffix.lower() == ".glb" else output.gltf().encode()
-    partial = Path(path).with_name(Path(path).name + ".part")  # no half-written file on a crash
-    partial.write_bytes(data)
-    partial.replace(path)
+def _api_options(avatar_name, no_mesh, options):
+    from slcompile.api import Options
+
+    return Options(avatar=avatar_name, mesh=not no_mesh, fps=options.fps, speed=options.speed,
+                   left_handed=options.left_handed, sentence=options.sentence,
+                   jobs=options.jobs)
 
 
 def _compile_and_write(documents, texts, avatar_name, no_mesh, options, output) -> int:
-    from slcompile.compiler import AvatarError, choose_avatar, compile_to_gltf
+    """Compile through the API into ``output`` (a path, or ``-`` for stdout) as the clips
+    are solved; a file is written under a temporary name and renamed, so a crash never
+    leaves half a file."""
+    from slcompile.api import CompileError, build_file
 
     if output != "-" and Path(output).suffix.lower() not in (".glb", ".gltf"):
         raise click.BadParameter("the output must end in .glb or .gltf", param_hint="-o")
     try:
-        avatar = choose_avatar(avatar_name)
-    except AvatarError as exc:
-        _report([exc.diagnostic], "slcompile", None)
+        result = build_file(documents, output,
+                            options=_api_options(avatar_name, no_mesh, options))
+    except CompileError as exc:
+        _report(exc.diagnostics, "slcompile", None)
         return 1
-    result = compile_to_gltf(documents, avatar=avatar, mesh=not no_mesh, options=options)
     for document, text, found in zip(documents, texts, result.per_document):
         _report(found, document.name, text)
     if result.clips == 0:
         click.echo("slcompile: nothing to write: no sign could be compiled", err=True)
         return 1
-    _write(result.gltf, output)
     failed = len(result.failed) + sum(d.is_error for d in result.diagnostics)
     if output != "-":
         click.echo(f"{output}: {result.clips} animations"
@@ -264,16 +297,66 @@ def compile_command(inputs, inline, fmt, max_bytes, avatar, no_mesh, fps, speed,
 
     if not inputs and not inline:
         raise click.UsageError("give INPUTS or --fsw TEXT")
-    documents, texts = [], []
-    for document, text in _documents(inputs, fmt, max_bytes):
-        documents.append(document)
-        texts.append(text)
-    for number, text in enumerate(inline, start=1):
-        documents.append(parse(text, name=f"--fsw#{number}", fmt=fmt))
-        texts.append(text)
+    documents, texts = _inputs_and_inline(inputs, inline, fmt, max_bytes)
     options = CompileOptions(fps=fps, speed=speed, left_handed=left_handed,
                              sentence=not no_sentence, jobs=jobs)
     sys.exit(_compile_and_write(documents, texts, avatar, no_mesh, options, output))
+
+
+@main.command("batch", context_settings=CONTEXT)
+@INPUTS
+@click.option("-o", "--output", "out_dir", required=True,
+              type=click.Path(file_okay=False, writable=True),
+              help="The folder for one .glb per entry and avatar.glb (or the bundles).")
+@FROM
+@MAX_BYTES
+@click.option("--avatar", default="man", show_default=True,
+              help="A packaged avatar (man, bigman, woman, boy) or an avatar .glb.")
+@click.option("--fps", type=click.FloatRange(1, 240), default=30.0, show_default=True,
+              help="Key times fall on frames of this rate.")
+@click.option("--speed", type=click.FloatRange(0.1, 10), default=1.0, show_default=True,
+              help="Play every sign this many times faster.")
+@click.option("--left-handed", is_flag=True, help="Sign with the left hand leading.")
+@click.option("--no-sentence", is_flag=True, help="No `sentence` clip for texts.")
+@click.option("-j", "--jobs", type=click.IntRange(1, 64), default=1, show_default=True,
+              help="Worker processes (the output is the same whatever this is).")
+@click.option("--resume", "resume_run", is_flag=True,
+              help="Keep outputs made from the same input, options and version.")
+@click.option("--report", type=click.Path(dir_okay=False, writable=True, allow_dash=False),
+              help="Write one JSON line per input entry to this file.")
+@click.option("--bundle", is_flag=True,
+              help="Write bundle-001.glb... (the avatar and the clips of up to "
+                   "--bundle-entries entries each) instead of a file per entry.")
+@click.option("--bundle-entries", type=click.IntRange(1), default=500, show_default=True,
+              help="Input entries (so at most as many clips) per bundle.")
+@click.option("--no-mesh", is_flag=True, help="Bundles carry the skeleton alone, no mesh.")
+@click.option("--fail-fast", is_flag=True, help="Stop at the first entry that fails.")
+@click.option("--quiet", is_flag=True, help="No progress, only the summary.")
+@_guard
+def batch_command(inputs, out_dir, fmt, max_bytes, avatar, fps, speed, left_handed, no_sentence,
+                  jobs, resume_run, report, bundle, bundle_entries, no_mesh, fail_fast,
+                  quiet) -> None:
+    """Compile every entry of INPUTS to its own .glb in a folder (with the report)."""
+    from slcompile.api import CompileError, Options, resolve_avatar
+    from slcompile.batch import read_inputs, run_batch
+    from slcompile.batch.resume import avatar_key
+
+    options = Options(avatar=avatar, mesh=not no_mesh, fps=fps, speed=speed,
+                      left_handed=left_handed, sentence=not no_sentence, jobs=jobs)
+    try:
+        body = resolve_avatar(options)
+    except CompileError as exc:
+        _report(exc.diagnostics, "slcompile", None)
+        sys.exit(1)
+    documents, texts = read_inputs(inputs, fmt, max_bytes)
+    summary = run_batch(documents, texts, Path(out_dir), options=options, avatar=body,
+                        avatar_key=avatar_key(avatar), resume_run=resume_run,
+                        report=Path(report) if report else None, bundle=bundle,
+                        bundle_entries=bundle_entries, fail_fast=fail_fast,
+                        show_progress=not quiet)
+    click.echo(f"slcompile batch: {summary.line()}" + (f"; report {report}" if report else ""),
+               err=True)
+    sys.exit(summary.exit_code)
 
 
 @main.command("fingerspell", context_settings=CONTEXT)
@@ -412,3 +495,16 @@ def symbols_command(queries: tuple[str, ...], as_json: bool) -> None:
             click.echo(f"  size        {info['width']} x {info['height']} FSW units; SWU "
                        f"{info['swu']}")
     sys.exit(_exit_code(failed))
+
+
+from slcompile.preview.command import preview_command  # noqa: E402 (it reuses the options above)
+
+main.add_command(preview_command)
+
+from slcompile.render.command import render_command  # noqa: E402 (it reuses the options above)
+
+main.add_command(render_command)
+
+from slcompile.retarget.command import retarget_command  # noqa: E402 (it reuses the helpers above)
+
+main.add_command(retarget_command)

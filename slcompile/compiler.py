@@ -9,11 +9,12 @@ skeleton alone.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple, Sequence
+from typing import BinaryIO, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.avatars import AVATARS, Avatar, load_avatar, read_avatar
-from slcompile.emit.gltf import GltfOutput, emit_gltf
+from slcompile.emit.gltf import GltfOutput, emit_gltf, head
+from slcompile.emit.writer import GltfWriter
 from slcompile.errors import Diagnostic, Span
 from slcompile.ir.sign import Document, Entry
 from slcompile.lexicon.alphabets import UnknownLetter, WordBreak, load_alphabet
@@ -57,23 +58,86 @@ def choose_avatar(name_or_path: str = DEFAULT_AVATAR) -> Avatar:
             hint=f"use one of {', '.join(sorted(AVATARS))} or the path of an avatar .glb"))
     try:
         return read_avatar(path, name=path.stem)
-    except (ValueError, KeyError, OSError) as exc:
-        raise AvatarError(errors.error(
-            "SW403", f"{path} is not an slcompile avatar ({exc})",
-            hint="build one with `slcompile avatar build`; other rigs are retargeted "
-                 "(issue #8)")) from None
+    except (ValueError, KeyError, OSError):
+        pass  # not one of ours: a foreign rig, retargeted onto (issue #8)
+    from slcompile.retarget import RetargetError
+    from slcompile.retarget.avatar import foreign_avatar
+
+    try:
+        return foreign_avatar(path)
+    except RetargetError as exc:
+        raise AvatarError(exc.diagnostic) from None
+
+
+def body_model(avatar: Avatar) -> BodyModel:
+    """The solver's model of ``avatar``'s body, made once per avatar and kept with it, so
+    that the hand poses it works out serve every later compile on the same avatar."""
+    memo = getattr(avatar, "memo", None)
+    if memo is None:
+        return BodyModel(avatar.skeleton)
+    if "body" not in memo:
+        memo["body"] = BodyModel(avatar.skeleton)
+    return memo["body"]
 
 
 def compile_to_gltf(documents: Sequence[Document], *, avatar: Avatar,
                     mesh: bool = True, options: CompileOptions = CompileOptions()) -> Output:
     """Compile ``documents`` and emit them on ``avatar`` (its mesh too unless ``mesh`` is
     false)."""
-    compiled: Compiled = compile_documents(documents, BodyModel(avatar.skeleton), options)
+    compiled: Compiled = compile_documents(documents, body_model(avatar), options)
+    gltf, per_document = emit_on(avatar, compiled.clips, compiled.per_document, mesh=mesh)
+    return Output(gltf, per_document, compiled.failed, len(compiled.clips))
+
+
+def emit_on(avatar: Avatar, clips: Sequence, per_document: tuple = (), *, mesh: bool = True
+            ) -> tuple[GltfOutput, tuple]:
+    """The glTF of ``clips`` on ``avatar`` (its mesh too unless ``mesh`` is false; a foreign
+    rig's file retargeted, issue #8), and ``per_document`` with the retargeting's notes added
+    to the first document's diagnostics."""
+    if mesh and hasattr(avatar, "retargeted"):
+        gltf, notes = avatar.retargeted(clips)
+        if per_document:
+            per_document = ((*per_document[0], *notes),) + tuple(per_document[1:])
+        return gltf, per_document
     if mesh:
-        gltf = avatar.emit(compiled.clips)
-    else:
-        gltf = emit_gltf(avatar.skeleton, compiled.clips)
-    return Output(gltf, compiled.per_document, compiled.failed, len(compiled.clips))
+        return avatar.emit(clips), per_document
+    return emit_gltf(avatar.skeleton, clips), per_document
+
+
+class Written(NamedTuple):
+    """What :func:`compile_to_file` wrote: the bytes (0 when no sign could be compiled and
+    nothing was written), the diagnostics by document, the signs not compiled, the clips."""
+
+    size: int
+    per_document: tuple[tuple[Diagnostic, ...], ...]
+    failed: tuple[str, ...]
+    clips: int
+
+    @property
+    def diagnostics(self) -> tuple[Diagnostic, ...]:
+        return tuple(d for found in self.per_document for d in found)
+
+
+def compile_to_file(documents: Sequence[Document], out: BinaryIO, *, avatar: Avatar,
+                    mesh: bool = True, options: CompileOptions = CompileOptions(),
+                    fmt: str = "glb") -> Written:
+    """Compile ``documents`` and write them on ``avatar`` to ``out`` as .glb (or
+    ``fmt="gltf"``), the same bytes as :func:`compile_to_gltf` gives.  Each clip is spooled
+    to disk as soon as it is solved, so memory stays flat however many signs there are;
+    nothing is written to ``out`` when no sign could be compiled."""
+    if mesh and hasattr(avatar, "retargeted"):  # a foreign rig (issue #8): in memory
+        done = compile_to_gltf(documents, avatar=avatar, mesh=mesh, options=options)
+        data = (done.gltf.glb() if fmt == "glb" else done.gltf.gltf().encode()) \
+            if done.clips else b""
+        out.write(data)
+        return Written(len(data), done.per_document, done.failed, done.clips)
+    document, blob, index = head(avatar.skeleton, mesh=avatar.mesh if mesh else None,
+                                 morphs=avatar.morphs if mesh else ())
+    with GltfWriter(document, blob, index, spool=True) as writer:
+        compiled = compile_documents(documents, body_model(avatar), options,
+                                     on_clip=writer.add)
+        size = writer.write(out, fmt) if writer.clips else 0
+        return Written(size, compiled.per_document, compiled.failed, writer.clips)
 
 
 def fingerspelling(word: str, alphabet: str) -> Document:

@@ -66,6 +66,21 @@ CODES: dict[str, str] = {
     "SW401": "a sign with nothing the body can do (no hand, head, face or trunk symbol)",
     "SW402": "a letter that the chosen manual alphabet does not have",
     "SW403": "an avatar that cannot be read or cannot carry the animation",
+    # retargeting onto foreign rigs (slcompile/retarget/)
+    "SW440": "an avatar file that is not a glTF 2.0 slcompile can read",
+    "SW441": "a rig that no table of lexicon/rigs/ recognises",
+    "SW442": "a rig that cannot carry signing (a hand or its fingers missing)",
+    "SW443": "bones of the avatar's rig that no joint of ours drives (they follow their parents)",
+    "SW444": "joints of ours that the rig lacks, folded into their neighbours",
+    "SW445": "how the face is carried (ARKit blendshapes, or not at all)",
+    "SW446": "a clips file with no animation on slcompile's skeleton",
+    # batch and the API
+    "SW410": "an entry or input with nothing to compile (no sign the body can do)",
+    "SW411": "an entry whose compilation failed inside slcompile (a bug: please report it)",
+    "SW412": "an entry not compiled because the run stopped early (--fail-fast, a signal)",
+    "SW413": "an output file that could not be written",
+    # the preview page
+    "SW420": "the preview page cannot be drawn: the SignWriting fonts are not installed",
 }
 
 

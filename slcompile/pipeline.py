@@ -153,7 +153,7 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
         found.sort(key=lambda d: (d.entry or 0, d.span.start if d.span else -1))
     if for_sentence and len(solved) > 1:
         motion = MotionOptions(fps=options.fps, speed=options.speed)
-        take(sentence_clip(_unique("sentence", taken), solved, gaps, body, motion))
+        take(sentence_clip(unique_name("sentence", taken), solved, gaps, body, motion))
     return Compiled(tuple(kept), tuple(tuple(f) for f in per_document), tuple(failed))
 
 
@@ -199,7 +199,7 @@ def _parts(documents: Sequence[Document], jobs: int = 1) -> list[_Part]:
             for position, item in enumerate(entry.items):
                 if isinstance(item, Sign):
                     number += 1
-                    names[(entry.number, position)] = _unique(_name(entry, number), taken)
+                    names[(entry.number, position)] = unique_name(_name(entry, number), taken)
         size = PART_ENTRIES
         for start in range(0, max(1, len(document.entries)), max(1, size)):
             entries = document.entries[start:start + size]
@@ -255,7 +255,8 @@ def _name(entry: Entry, number: int) -> str:
     return f"sign-{number}"
 
 
-def _unique(name: str, taken: set[str]) -> str:
+def unique_name(name: str, taken: set[str]) -> str:
+    """``name``, or ``name-2``, ``name-3``... the first not in ``taken`` (which it joins)."""
     candidate, n = name, 1
     while candidate in taken:
         n += 1

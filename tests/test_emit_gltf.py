@@ -25,7 +25,7 @@ from gltf_tools import (
 from slcompile.body import load_skeleton
 from slcompile.emit import GltfOutput, SkinnedMesh, bone_mesh, emit_gltf, write_glb, write_gltf
 from slcompile.emit.buffers import FLOAT, UNSIGNED_BYTE, BufferBuilder
-from slcompile.emit.gltf import _exact_weights
+from slcompile.emit.gltf import exact_weights
 from slcompile.ir.pose import Clip, ClipError, Track, TranslationTrack
 
 SKELETON = load_skeleton()
@@ -497,7 +497,7 @@ def test_weights_sum_as_the_validator_requires(raw):
     weights = np.zeros((1, 4))
     weights[0, :len(raw)] = sorted(raw, reverse=True)
     weights /= weights.sum()
-    exact = _exact_weights(weights)[0]
+    exact = exact_weights(weights)[0]
     total = np.float32(0)
     for w in exact:
         total = np.float32(total + w)

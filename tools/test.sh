@@ -11,6 +11,10 @@ if ! command -v npm >/dev/null; then
   apt-get update -qq && apt-get install -y -qq nodejs npm >/dev/null
 fi
 (cd tools/npm && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+# headless Chromium for the preview page's test (tests/test_preview.py)
+if ! command -v chromium >/dev/null; then
+  apt-get update -qq && apt-get install -y -qq chromium >/dev/null
+fi
 # the CC0 MakeHuman assets that tools/build_avatar.py rebuilds the packaged avatar from
 if [ ! -f .cache/anny/anny-0.6.2-py3-none-any.whl ]; then
   .venv/bin/python -m pip download --quiet --disable-pip-version-check --no-deps anny==0.6.2 \

@@ -171,7 +171,7 @@ def _mesh(mesh: SkinnedMesh, buffers: BufferBuilder, joint_count: int) -> dict:
                                 target=ARRAY_BUFFER,
                                 component_type=UNSIGNED_BYTE if joint_count <= 256
                                 else UNSIGNED_SHORT),
-        "WEIGHTS_0": buffers.add(_exact_weights(mesh.weights), accessor_type="VEC4", view=None,
+        "WEIGHTS_0": buffers.add(exact_weights(mesh.weights), accessor_type="VEC4", view=None,
                                  target=ARRAY_BUFFER)}
     if mesh.normals is not None:
         unit = mesh.normals / np.linalg.norm(mesh.normals, axis=1, keepdims=True)
@@ -185,7 +185,7 @@ def _mesh(mesh: SkinnedMesh, buffers: BufferBuilder, joint_count: int) -> dict:
             "primitives": [{"attributes": attributes, "indices": indices, "mode": 4}]}
 
 
-def _exact_weights(weights: np.ndarray) -> np.ndarray:
+def exact_weights(weights: np.ndarray) -> np.ndarray:
     """float32 weights whose float32 running sum is exactly 1, as the validator requires for up
     to two influences (weights descending: the last non-zero one takes what the others leave)."""
     result = (weights / weights.sum(axis=1, keepdims=True)).astype(np.float32)

@@ -1,0 +1,121 @@
+"""Benchmark of ``slcompile batch`` (issue #6's targets), printed, never asserted.
+
+Measures, each in a fresh ``slcompile batch`` process on this machine:
+
+* throughput over the dev dictionary (or its first ``--entries``) with ``--jobs 1`` and
+  ``--jobs 2``: seconds and entries/s (the issue's target: the dev dictionary in at most 10 s
+  with ``--jobs 2`` on 2 cores, shared with issue #5's solver work);
+* peak memory with ``--jobs 2`` as the input grows from 1,000 to 10,000 entries: the largest
+  resident set (VmHWM) of the main process and of any worker, and the peak of the tree's
+  proportional set size (PSS, sampled every 50 ms: pages the forked workers share with the
+  main process counted once in all, which is the memory the run really takes).  The target:
+  flat, at most 300 MB.
+
+Run: ``python bench/batch.py [--dictionary PATH] [--entries N] [--memory 1000,10000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from compile import spml_subset  # bench/compile.py, beside this script
+
+ROOT = Path(__file__).resolve().parents[1]
+DICTIONARY = ROOT.parent / "shared" / "data" / "sgn4-dictionary-us.dev.spml"
+SAMPLE_S = 0.05
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as handle:
+            return [int(p) for p in handle.read().split()]
+    except OSError:
+        return []
+
+
+def _status_kb(pid: int, field: str) -> int:
+    try:
+        with open(f"/proc/{pid}/status") as handle:
+            for line in handle:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def _pss_kb(pid: int) -> int:
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as handle:
+            for line in handle:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def run_batch(path: Path, jobs: int, out_dir: Path) -> dict:
+    """One ``slcompile batch`` run: seconds, entries, peaks (kB) of main, a worker, the sum."""
+    command = [sys.executable, "-m", "slcompile", "batch", str(path), "-o", str(out_dir),
+               "--jobs", str(jobs), "--quiet", "--report", str(out_dir / "report.jsonl")]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    started = time.perf_counter()
+    process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
+    main_peak = worker_peak = total_peak = 0
+    while process.poll() is None:
+        workers = _children(process.pid)
+        main_peak = max(main_peak, _status_kb(process.pid, "VmHWM"))
+        worker_peak = max([worker_peak] + [_status_kb(w, "VmHWM") for w in workers])
+        total_peak = max(total_peak, _pss_kb(process.pid) + sum(_pss_kb(w) for w in workers))
+        time.sleep(SAMPLE_S)
+    seconds = time.perf_counter() - started
+    summary = process.stderr.read().strip().splitlines()
+    entries = sum(1 for _ in open(out_dir / "report.jsonl"))
+    return {"seconds": seconds, "entries": entries, "main_kb": main_peak,
+            "worker_kb": worker_peak, "total_kb": total_peak,
+            "summary": summary[-1] if summary else ""}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dictionary", type=Path, default=DICTIONARY)
+    parser.add_argument("--entries", type=int, default=0,
+                        help="Time only the first N entries (0: all).")
+    parser.add_argument("--memory", default="1000,10000",
+                        help="Entry counts for the memory runs (comma-separated; '' for none).")
+    args = parser.parse_args()
+    text = args.dictionary.read_text(encoding="utf-8")
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        timed = args.dictionary
+        if args.entries:
+            timed = folder / f"first-{args.entries}.spml"
+            timed.write_text(spml_subset(text, args.entries), encoding="utf-8")
+        print(f"throughput on {timed.name}:")
+        for jobs in (1, 2):
+            result = run_batch(timed, jobs, folder / f"out-j{jobs}")
+            print(f"  --jobs {jobs}: {result['entries']} report lines in "
+                  f"{result['seconds']:.1f} s, {result['entries'] / result['seconds']:.0f} "
+                  f"entries/s  ({result['summary']})")
+        counts = [int(c) for c in args.memory.split(",") if c.strip()]
+        if counts:
+            print("peak memory with --jobs 2 (MB): main, largest worker (VmHWM), "
+                  "the whole tree (PSS)")
+        for count in counts:
+            subset = folder / f"memory-{count}.spml"
+            subset.write_text(spml_subset(text, count), encoding="utf-8")
+            result = run_batch(subset, 2, folder / f"memory-{count}")
+            print(f"  {count:>6} entries: {result['main_kb'] / 1024:6.0f} "
+                  f"{result['worker_kb'] / 1024:6.0f} {result['total_kb'] / 1024:6.0f}   "
+                  f"({result['seconds']:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()

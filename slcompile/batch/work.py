@@ -1,0 +1,334 @@
+"""One batch task, in a worker process or in the main one: compile a slice of entries and
+write each entry's .glb (or the slice's bundle) as soon as it is made.
+
+A task is a fixed slice of one input's entries (``CHUNK_ENTRIES``, or a bundle's part), the
+same whatever ``--jobs`` is and whether the run is resumed, so that every output is made from
+the same batch of signs and is byte for byte the same.  Each entry's file is what compiling that
+entry alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
+``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
+are compiled together; an entry with several (a text) alone, with its ``sentence``; an entry
+without a sign is reported (SW410).  A failure inside the compiler is retried entry by entry,
+so that only the entry that causes it is lost (SW411).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+from typing import Any, NamedTuple, Sequence
+
+from slcompile import errors
+from slcompile.api import atomic_write
+from slcompile.batch import naming, resume
+from slcompile.batch.report import entry_record
+from slcompile.emit.gltf import GltfOutput, emit_gltf
+from slcompile.errors import Diagnostic
+from slcompile.ir.pose import Clip
+from slcompile.ir.sign import Document, Entry
+from slcompile.pipeline import unique_name
+
+CHUNK_ENTRIES = 64
+"""Entries compiled together (one solver batch) in a task, when not bundling."""
+
+
+class Task(NamedTuple):
+    index: int
+    document: int
+    start: int
+    stop: int
+    bundle: int | None
+    """The bundle part (from 1) this task writes, or None for one file per entry."""
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Job:
+    """What every task of a run shares (given to worker processes by fork)."""
+
+    documents: tuple[Document, ...]
+    texts: tuple[str | None, ...]
+    first_positions: tuple[int, ...]
+    """The run-wide position (from 1) of each document's first entry."""
+    digits: int
+    out_dir: Path
+    avatar: Any
+    options: Any
+    """The slcompile.api.Options of the run."""
+    settings: dict
+    """What goes into every fingerprint besides the entries."""
+    resume: bool
+
+
+_STATE: dict = {}
+
+
+def set_job(job: Job) -> None:
+    _STATE.clear()
+    _STATE["job"] = job
+
+
+def run_task(task: Task) -> tuple[int, list[dict]]:
+    """The report records of the task's entries (after writing their outputs)."""
+    job: Job = _STATE["job"]
+    document = job.documents[task.document]
+    entries = document.entries[task.start:task.stop]
+    if task.bundle is None:
+        return task.index, _entry_files(job, task, document, entries)
+    return task.index, _bundle(job, task, document, entries)
+
+
+def written_records(job: Job, task: Task) -> list[dict | None]:
+    """For a task a stopped run did not hear back from: the record of each entry whose file
+    was written whole (read back from its stamp), else None."""
+    document = job.documents[task.document]
+    entries = document.entries[task.start:task.stop]
+    if task.bundle is not None:
+        return [None] * len(entries)
+    records = []
+    for k, entry in enumerate(entries):
+        path = job.out_dir / naming.entry_file_name(
+            job.first_positions[task.document] + task.start + k, entry, job.digits)
+        print_ = resume.fingerprint(job.settings, [_entry_input(job, task.document, entry)])
+        core = _entry_core(resume.reusable(path, print_))
+        records.append(None if core is None else
+                       {**_resumed(document, entry, core, path), "resumed": job.resume})
+    return records
+
+
+def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Entry]) -> list[dict]:
+    paths = [job.out_dir / naming.entry_file_name(job.first_positions[task.document]
+                                                  + task.start + k, entry, job.digits)
+             for k, entry in enumerate(entries)]
+    prints = [resume.fingerprint(job.settings, [_entry_input(job, task.document, e)])
+              for e in entries]
+    stamps = [_entry_core(resume.reusable(p, f)) if job.resume else None
+              for p, f in zip(paths, prints)]
+    if all(stamp is not None for stamp in stamps):
+        return [_resumed(document, e, s, p) for e, s, p in zip(entries, stamps, paths)]
+    started = time.perf_counter()
+    compiled = _compile(job, document, entries)
+    share = (time.perf_counter() - started) / max(1, len(entries))
+    records = []
+    for entry, path, print_, stamp, (clips, found) in zip(entries, paths, prints, stamps,
+                                                         compiled):
+        if stamp is not None:
+            records.append(_resumed(document, entry, stamp, path))
+            continue
+        started = time.perf_counter()
+        found = list(found)
+        output = size = None
+        unrealised = _unrealised(job, entry, found)
+        if clips:
+            core = _core(found, True, unrealised)
+            gltf = emit_gltf(job.avatar.skeleton, clips)
+            data = _glb(gltf, {"fingerprint": print_, "records": [core]})
+            try:
+                atomic_write(path, data)
+                output, size = str(path), len(data)
+            except OSError as exc:
+                found.append(errors.error("SW413", f"cannot write {path}: {exc.strerror}",
+                                          entry=entry.number))
+        records.append(entry_record(document.name, entry, found, output=output, size=size,
+                                    seconds=share + time.perf_counter() - started,
+                                    unrealised=unrealised))
+    return records
+
+
+def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) -> list[dict]:
+    path = job.out_dir / naming.bundle_file_name(task.bundle)
+    print_ = resume.fingerprint({**job.settings, "bundle": task.bundle},
+                                [_entry_input(job, task.document, e) for e in entries])
+    stamp = resume.reusable(path, print_) if job.resume else None
+    if stamp is not None and len(stamp.get("records", ())) == len(entries):
+        return [_resumed(document, e, core, path) for e, core in zip(entries, stamp["records"])]
+    started = time.perf_counter()
+    clips: list[Clip] = []
+    taken: set[str] = set()
+    cores, founds, unrealised_of, has_clips = [], [], [], []
+    for start in range(0, len(entries), CHUNK_ENTRIES):
+        for entry, (entry_clips, found) in zip(entries[start:start + CHUNK_ENTRIES],
+                                               _compile(job, document,
+                                                        entries[start:start + CHUNK_ENTRIES])):
+            unrealised = _unrealised(job, entry, found)
+            clips.extend(_bundle_names(entry_clips, taken))
+            founds.append(list(found))
+            unrealised_of.append(unrealised)
+            has_clips.append(bool(entry_clips))
+            cores.append(_core(found, bool(entry_clips), unrealised))
+    output = size = None
+    if clips:
+        gltf = job.avatar.emit(clips) if job.options.mesh else emit_gltf(job.avatar.skeleton,
+                                                                         clips)
+        data = _glb(gltf, {"fingerprint": print_, "records": cores})
+        try:
+            atomic_write(path, data)
+            output, size = str(path), len(data)
+        except OSError as exc:
+            founds = [f + [errors.error("SW413", f"cannot write {path}: {exc.strerror}",
+                                        entry=e.number)] for f, e in zip(founds, entries)]
+    share = (time.perf_counter() - started) / max(1, len(entries))
+    return [entry_record(document.name, entry, found, output=output if has else None,
+                         size=size if has else None, seconds=share, unrealised=unrealised)
+            for entry, found, has, unrealised in zip(entries, founds, has_clips, unrealised_of)]
+
+
+# --- compiling ---------------------------------------------------------------------------
+
+def _compile(job: Job, document: Document, entries: Sequence[Entry]
+             ) -> list[tuple[tuple[Clip, ...], tuple[Diagnostic, ...]]]:
+    """Each entry's clips (as compiling it alone names them) and diagnostics, in order."""
+    results: dict[int, tuple[tuple[Clip, ...], tuple[Diagnostic, ...]]] = {}
+    single = [e for e in entries if len(e.signs) == 1]
+    if single:
+        try:
+            results.update(_compile_together(job, document, single))
+        except Exception:  # noqa: BLE001 - find the entry that fails, keep the others
+            results.update({e.number: _compile_alone(job, document, e) for e in single})
+    for entry in entries:
+        if entry.number not in results:
+            results[entry.number] = _compile_alone(job, document, entry)
+    return [results[e.number] for e in entries]
+
+
+def _compile_together(job: Job, document: Document, entries: Sequence[Entry]) -> dict:
+    from slcompile.pipeline import compile_documents
+
+    compiled = compile_documents([Document(document.name, document.format, tuple(entries), ())],
+                                 _body(job), job.options.pipeline_options(sentence=False, jobs=1))
+    by_entry: dict[int | None, list[Diagnostic]] = {}
+    for diagnostic in compiled.diagnostics:
+        by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
+    clips = iter(compiled.clips)
+    results = {}
+    for entry in entries:
+        found = _parse_diagnostics(document, entry) + tuple(by_entry.get(entry.number, ()))
+        failed = any(d.code == "SW401" for d in found)
+        clip = () if failed else (_renamed(next(clips), _clip_name(entry)),)
+        results[entry.number] = (clip, _sorted(found))
+    if next(clips, None) is not None or by_entry.get(None):
+        raise RuntimeError("clips and entries do not match")  # retried entry by entry
+    return results
+
+
+def _compile_alone(job: Job, document: Document, entry: Entry):
+    from slcompile.pipeline import compile_documents
+
+    found = _parse_diagnostics(document, entry)
+    if not entry.signs and any(d.is_error for d in found):
+        return (), _sorted(found)  # its errors say why it has no sign
+    if not entry.signs:
+        return (), _sorted(found + (errors.error(
+            "SW410", f"entry {entry.id or entry.number} has nothing to compile: no sign",
+            entry.span, "give the entry a sign (FSW) term", entry.number),))
+    try:
+        compiled = compile_documents([Document(document.name, document.format, (entry,), ())],
+                                     _body(job), job.options.pipeline_options(jobs=1))
+    except Exception as exc:  # noqa: BLE001 - reported for this entry, the run goes on
+        return (), _sorted(found + (errors.error(
+            "SW411", f"internal error compiling entry {entry.id or entry.number}: "
+            f"{type(exc).__name__}: {exc}", entry.span,
+            "please report this with the entry's text", entry.number),))
+    return tuple(compiled.clips), _sorted(found + compiled.diagnostics)
+
+
+def _body(job: Job):
+    from slcompile.solve.body import BodyModel
+
+    if "body" not in _STATE:
+        _STATE["body"] = BodyModel(job.avatar.skeleton)
+    return _STATE["body"]
+
+
+def _parse_diagnostics(document: Document, entry: Entry) -> tuple[Diagnostic, ...]:
+    """The parser's diagnostics of ``entry`` (indexed once per document and process)."""
+    index = _STATE.setdefault("parsed", {})
+    if id(document) not in index:
+        by_entry: dict[int | None, list[Diagnostic]] = {}
+        for diagnostic in document.diagnostics:
+            by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
+        index[id(document)] = by_entry
+    return tuple(index[id(document)].get(entry.number, ()))
+
+
+def _sorted(found) -> tuple[Diagnostic, ...]:
+    return tuple(sorted(found, key=lambda d: (d.span.start if d.span else -1)))
+
+
+def _clip_name(entry: Entry) -> str:
+    if entry.glosses and entry.glosses[0].strip():
+        return entry.glosses[0].strip()
+    return str(entry.id) if entry.id else "sign-1"
+
+
+def _renamed(clip: Clip, name: str) -> Clip:
+    return clip if clip.name == name else dataclasses.replace(clip, name=name)
+
+
+def _bundle_names(clips: Sequence[Clip], taken: set[str]) -> list[Clip]:
+    """An entry's clips named uniquely in their bundle (``-2``, ``-3``... in input order),
+    the names a ``sentence`` lists of its signs renamed with them."""
+    names = {clip.name: unique_name(clip.name, taken) for clip in clips}
+    renamed = []
+    for clip in clips:
+        extras = clip.extras
+        if "signs" in extras:
+            extras = {**extras, "signs": tuple({**sign, "name": names.get(sign["name"],
+                                                                          sign["name"])}
+                                               for sign in extras["signs"])}
+        renamed.append(clip if names[clip.name] == clip.name and extras is clip.extras else
+                       dataclasses.replace(clip, name=names[clip.name], extras=extras))
+    return renamed
+
+
+# --- records and stamps ------------------------------------------------------------------
+
+def _entry_input(job: Job, index: int, entry: Entry) -> dict:
+    text = job.texts[index] or ""
+    document = job.documents[index]
+    return {"text": text[entry.span.start:entry.span.end], "format": document.format,
+            "entry": entry.number, "offset": entry.span.start}
+
+
+def _unrealised(job: Job, entry: Entry, found: Sequence[Diagnostic]) -> list[str]:
+    """Keys of the symbols of the entry's signs that no rule of the analysis realises.  The
+    analysis reports each of them (SW307, or the warning that says why), so an entry without
+    a warning or error has none, and only the others are analysed again to list them."""
+    from slcompile.analyse import analyse
+
+    if not any(d.severity.value != "note" for d in found):
+        return []
+    keys = []
+    for sign in entry.signs:
+        reading = analyse(sign, left_handed=job.options.left_handed, entry=entry.number)
+        keys.extend(sign.symbols[i].key for i in reading.unrealised)
+    return keys
+
+
+def _entry_core(stamp: dict | None) -> dict | None:
+    """The record core in one entry's stamp, if the stamp is whole."""
+    records = stamp.get("records") if stamp is not None else None
+    if isinstance(records, list) and len(records) == 1 and isinstance(records[0], dict) and \
+            {"status", "diagnostics", "unrealised", "written"} <= set(records[0]):
+        return records[0]
+    return None
+
+
+def _core(found, has_output: bool, unrealised: list[str]) -> dict:
+    """What a resumed run reports of an entry, from its output's stamp."""
+    from slcompile.batch.report import status_of
+
+    diagnostics = [d.as_dict() for d in found]
+    return {"status": status_of(diagnostics, has_output), "diagnostics": diagnostics,
+            "unrealised": unrealised, "written": has_output}
+
+
+def _resumed(document: Document, entry: Entry, core: dict, path: Path) -> dict:
+    has_output = bool(core.get("written"))
+    return entry_record(document.name, entry, core["diagnostics"],
+                        output=str(path) if has_output else None,
+                        size=path.stat().st_size if has_output else None,
+                        unrealised=core["unrealised"], resumed=True, status=core["status"])
+
+
+def _glb(gltf: GltfOutput, stamp: dict) -> bytes:
+    return GltfOutput(resume.stamped(gltf.document, stamp), gltf.blob).glb()

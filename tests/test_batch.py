@@ -1,0 +1,334 @@
+"""``slcompile batch``: the report (every entry exactly once), corrupt entries, atomic writes,
+SIGTERM and ``--resume``, bytes independent of ``--jobs``, bundles, names, progress; and the
+streaming commands (``compile - -o -``, ``parse --json``, ``check --json``)."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from conftest import DEV_DICTIONARY, REPO, shared_file
+from gltf_tools import read_glb, validate
+from slcompile.batch import naming
+from slcompile.batch.progress import Progress
+from slcompile.batch.resume import read_stamp
+from slcompile.cli import main
+from slcompile.ir.sign import Entry
+from slcompile.errors import Span
+
+HELLO = "AS14c20S27106M518x529S14c20481x471S27106503x489"
+SLICE = 240
+CORRUPT = f"""<?xml version="1.0" encoding="UTF-8"?>
+<spml root="x" type="sgn" puddle="4">
+<entry id="1"><term>{HELLO}</term><term>hello</term></entry>
+<entry id="2"><term>M518x529S14c20481x471S27106503x889</term><term>bad coordinate</term></entry>
+<entry id="3"><term>just a gloss</term></entry>
+<entry id="4"><term>M518x529S1ff999481x471</term><term>bad symbol</term></entry>
+<entry id="5"><term>{HELLO}</term><term>hello</term></entry>
+<entry id="6"><term>{HELLO}</term><term>Ça va?</term></entry>
+</spml>
+"""
+
+
+def spml_subset(text: str, count: int) -> str:
+    head, _, body = text.partition("<entry")
+    entries = ("<entry" + body).split("<entry")[1:]
+    chosen = "".join("<entry" + e for e in entries[:count])
+    return head + chosen + ("" if chosen.rstrip().endswith("</spml>") else "</spml>\n")
+
+
+def batch(*args: str, input: str | None = None) -> subprocess.CompletedProcess:
+    """``slcompile batch ARGS`` in a fresh process (real signals, real workers)."""
+    return subprocess.run([sys.executable, "-m", "slcompile", "batch", *args], input=input,
+                          capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "PYTHONPATH": str(REPO)}, cwd=REPO)
+
+
+def read_report(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
+
+
+def outputs(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+@pytest.fixture(scope="module")
+def dev_slice(tmp_path_factory) -> Path:
+    text = shared_file(DEV_DICTIONARY).read_text(encoding="utf-8")
+    path = tmp_path_factory.mktemp("slice") / f"dev-{SLICE}.spml"
+    path.write_text(spml_subset(text, SLICE), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def clean_run(dev_slice, tmp_path_factory) -> tuple[Path, list[dict]]:
+    """The slice compiled with --jobs 1, uninterrupted."""
+    folder = tmp_path_factory.mktemp("clean")
+    done = batch(str(dev_slice), "-o", str(folder / "out"), "--jobs", "1",
+                 "--report", str(folder / "report.jsonl"))
+    assert done.returncode == 1, done.stderr  # the slice holds entries without a sign
+    return folder / "out", read_report(folder / "report.jsonl")
+
+
+def test_report_has_every_entry_once_in_order(clean_run):
+    out, report = clean_run
+    assert [r["entry"] for r in report] == list(range(1, SLICE + 1))
+    assert {r["status"] for r in report} == {"ok", "warning", "error"}
+    for record in report:
+        assert set(record) == {"input", "entry", "id", "gloss", "status", "diagnostics",
+                               "output", "bytes", "seconds", "unrealised", "resumed"}
+        if record["status"] == "error":
+            assert any(d["severity"] == "error" for d in record["diagnostics"])
+        if record["output"]:
+            assert Path(record["output"]).stat().st_size == record["bytes"]
+    written = {Path(r["output"]).name for r in report if r["output"]}
+    assert written | {naming.AVATAR_FILE} == set(outputs(out))
+    unrealised = {r["entry"]: r["unrealised"] for r in report if r["unrealised"]}
+    assert unrealised[232] == ["S20500"]  # a contact written far from every hand (SW303)
+    assert "SW303" in {d["code"] for d in report[231]["diagnostics"]}
+
+
+def test_jobs_do_not_change_the_bytes(clean_run, dev_slice, tmp_path):
+    out, report = clean_run
+    done = batch(str(dev_slice), "-o", str(tmp_path / "out"), "--jobs", "2",
+                 "--report", str(tmp_path / "report.jsonl"))
+    assert done.returncode == 1, done.stderr
+    assert outputs(tmp_path / "out") == outputs(out)
+    strip = [{k: v for k, v in r.items() if k not in ("seconds", "output")} for r in report]
+    assert [{k: v for k, v in r.items() if k not in ("seconds", "output")}
+            for r in read_report(tmp_path / "report.jsonl")] == strip
+
+
+def test_sigterm_part_way_then_resume_gives_the_clean_bytes(clean_run, dev_slice, tmp_path):
+    out = tmp_path / "out"
+    report = tmp_path / "report.jsonl"
+    command = [sys.executable, "-m", "slcompile", "batch", str(dev_slice), "-o", str(out),
+               "--jobs", "2", "--report", str(report)]
+    process = subprocess.Popen(command, env={**os.environ, "PYTHONPATH": str(REPO)},
+                               stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None and \
+            len(list(out.glob("0*.glb"))) < 140:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 128 + signal.SIGTERM, stderr
+    assert "stopped early (SIGTERM)" in stderr
+    assert not [p for p in out.iterdir() if p.name.endswith(".part")]
+    partial = read_report(report)
+    assert [r["entry"] for r in partial] == list(range(1, SLICE + 1))
+    stopped = [r for r in partial if any(d["code"] == "SW412" for d in r["diagnostics"])]
+    assert 0 < len(stopped) < SLICE
+    for name in list(outputs(out)):  # whatever was written is whole and final
+        assert outputs(out)[name] == (clean_run[0] / name).read_bytes()
+
+    (out / ".00001-test-zero.glb.part").write_bytes(b"half a file")  # as SIGKILL leaves it
+    done = batch(str(dev_slice), "-o", str(out), "--jobs", "2", "--resume",
+                 "--report", str(report))
+    assert done.returncode == 1, done.stderr
+    assert outputs(out) == outputs(clean_run[0])
+    resumed = read_report(report)
+    assert sum(r["resumed"] for r in resumed) >= 128  # two tasks' worth at least
+    assert [{k: v for k, v in r.items() if k not in ("seconds", "output", "resumed")}
+            for r in resumed] == [{k: v for k, v in r.items()
+                                   if k not in ("seconds", "output", "resumed")}
+                                  for r in clean_run[1]]
+
+
+def test_resume_rebuilds_what_other_options_made(tmp_path):
+    source = tmp_path / "two.fsw"
+    source.write_text(HELLO + "\n" + HELLO + "\n")
+    out = tmp_path / "out"
+    assert batch(str(source), "-o", str(out), "--quiet").returncode == 0
+    first = outputs(out)
+    done = batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
+                 "--report", str(tmp_path / "r.jsonl"))
+    assert done.returncode == 0
+    assert not any(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+    assert outputs(out)["00001-entry.glb"] != first["00001-entry.glb"]
+    assert batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
+                 "--report", str(tmp_path / "r.jsonl")).returncode == 0
+    assert all(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+
+
+def test_corrupt_entries_among_good_ones(tmp_path):
+    source = tmp_path / "corrupt.spml"
+    source.write_text(CORRUPT, encoding="utf-8")
+    done = batch(str(source), "-o", str(tmp_path / "out"), "--report",
+                 str(tmp_path / "r.jsonl"))
+    assert done.returncode == 1
+    assert "6 entries" in done.stderr and "3 compiled" in done.stderr and "3 failed" in done.stderr
+    report = read_report(tmp_path / "r.jsonl")
+    assert [r["status"] for r in report] == ["ok", "error", "error", "error", "ok", "ok"]
+    codes = [{d["code"] for d in r["diagnostics"]} for r in report]
+    assert codes[1] == {"SW102"} and codes[2] == {"SW205", "SW410"} and "SW101" in codes[3]
+    assert [r["output"] and Path(r["output"]).name for r in report] == [
+        "00001-hello.glb", None, None, None, "00005-hello.glb", "00006-ca-va.glb"]
+    document, _ = read_glb((tmp_path / "out" / "00006-ca-va.glb").read_bytes())
+    assert [a["name"] for a in document["animations"]] == ["Ça va?"]
+    assert "meshes" not in document  # skeleton only: the avatar is written once, beside it
+    stamp = document["asset"]["extras"]["slcompile"]
+    assert len(stamp["fingerprint"]) == 64 and stamp["records"][0]["status"] == "ok"
+    reports = validate(tmp_path / "out" / "00001-hello.glb", tmp_path / "out" / "avatar.glb")
+    assert [r["numErrors"] + r["numWarnings"] for r in reports] == [0, 0]
+
+
+def test_an_entry_file_is_the_entry_compiled_alone(tmp_path):
+    source = tmp_path / "two.fsw"
+    source.write_text(HELLO + "\n" + HELLO + "\n")
+    assert batch(str(source), "-o", str(tmp_path / "out"), "--quiet").returncode == 0
+    alone = CliRunner().invoke(main, ["compile", "--fsw", HELLO, "--no-mesh", "-o", "-"])
+    expected, _ = read_glb(alone.stdout_bytes)
+    for name in ("00001-entry.glb", "00002-entry.glb"):
+        document, _ = read_glb((tmp_path / "out" / name).read_bytes())
+        del document["asset"]["extras"]
+        assert document == expected
+
+
+def test_fail_fast_stops_and_reports_the_rest(tmp_path):
+    source = tmp_path / "bad-first.fsw"
+    source.write_text("M518x529S14c20481x471S27106503x889\n" + (HELLO + "\n") * 130)
+    done = batch(str(source), "-o", str(tmp_path / "out"), "--fail-fast", "--quiet",
+                 "--report", str(tmp_path / "r.jsonl"))
+    assert done.returncode == 1 and "fail-fast" in done.stderr
+    report = read_report(tmp_path / "r.jsonl")
+    assert len(report) == 131
+    assert any(d["code"] == "SW412" for d in report[-1]["diagnostics"])
+
+
+def test_bundles_hold_the_avatar_and_the_clips_of_a_part(dev_slice, tmp_path):
+    out = tmp_path / "out"
+    done = batch(str(dev_slice), "-o", str(out), "--bundle", "--bundle-entries", "100",
+                 "--jobs", "2", "--quiet", "--report", str(tmp_path / "r.jsonl"))
+    assert done.returncode == 1
+    assert sorted(p.name for p in out.iterdir()) == ["bundle-001.glb", "bundle-002.glb",
+                                                     "bundle-003.glb"]
+    report = read_report(tmp_path / "r.jsonl")
+    assert len(report) == SLICE
+    compiled = [r for r in report if r["status"] != "error"]
+    assert {Path(r["output"]).name for r in compiled[:5]} == {"bundle-001.glb"}
+    document, _ = read_glb((out / "bundle-001.glb").read_bytes())
+    names = [a["name"] for a in document["animations"]]
+    assert len(names) == len(set(names)) == sum(1 for r in report[:100] if r["output"])
+    assert document["meshes"]
+    first = outputs(out)
+    again = batch(str(dev_slice), "-o", str(out), "--bundle", "--bundle-entries", "100",
+                  "--resume", "--quiet", "--report", str(tmp_path / "r.jsonl"))
+    assert again.returncode == 1 and outputs(out) == first
+    assert all(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+
+
+def test_unreadable_input_gets_its_own_line(tmp_path):
+    good = tmp_path / "one.fsw"
+    good.write_text(HELLO + "\n")
+    done = batch(str(tmp_path / "missing.fsw"), str(good), "-o", str(tmp_path / "out"),
+                 "--quiet", "--report", str(tmp_path / "r.jsonl"))
+    assert done.returncode == 1
+    report = read_report(tmp_path / "r.jsonl")
+    assert [(r["entry"], r["status"]) for r in report] == [(None, "error"), (1, "ok")]
+    assert report[0]["diagnostics"][0]["code"] == "SW002"
+
+
+def test_file_names_are_safe_sorted_and_unique():
+    def entry(number, *glosses, id=None):
+        return Entry(number, (), Span(0, 0, 1, 1), id, tuple(glosses))
+
+    digits = naming.digits_for(10708)
+    assert naming.entry_file_name(7, entry(7, "Ça va? / OK"), digits) == "00007-ca-va-ok.glb"
+    assert naming.entry_file_name(8, entry(8, id="251"), digits) == "00008-id-251.glb"
+    assert naming.entry_file_name(9, entry(9, "手話"), digits) == "00009-entry.glb"
+    assert naming.entry_file_name(12, entry(12, "x" * 80), 6) == "000012-" + "x" * 40 + ".glb"
+    assert naming.digits_for(123456) == 6
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_is_a_bar_on_a_terminal_and_lines_in_a_log():
+    now = [0.0]
+    log = io.StringIO()
+    meter = Progress(1000, log, clock=lambda: now[0])
+    for done in range(0, 1001, 100):
+        now[0] += 1.0
+        meter.update(done)
+    lines = log.getvalue().splitlines()
+    assert lines == ["400/1000 entries, 80/s, 8 s left", "900/1000 entries, 90/s, 1 s left",
+                     "1000/1000 entries, 91/s, 11.0 s"]
+    terminal = _Terminal()
+    bar = Progress(4, terminal, clock=lambda: now[0])
+    now[0] += 1
+    bar.update(1)
+    bar.finish()
+    assert terminal.getvalue().startswith("\r[#######.......................] 1/4 entries")
+
+
+def test_stdin_stdout_round_trip(tmp_path):
+    runner = CliRunner()
+    streamed = runner.invoke(main, ["compile", "-", "-o", "-", "--no-mesh"], input=HELLO + "\n")
+    assert streamed.exit_code == 0
+    assert runner.invoke(main, ["compile", "--fsw", HELLO, "--no-mesh", "-o",
+                                str(tmp_path / "h.glb")]).exit_code == 0
+    assert streamed.stdout_bytes == (tmp_path / "h.glb").read_bytes()
+    done = batch("-", "-o", str(tmp_path / "out"), "--quiet", input=HELLO + "\n" + HELLO + "\n")
+    assert done.returncode == 0
+    assert (tmp_path / "out" / "00002-entry.glb").read_bytes()[:4] == b"glTF"
+
+
+def test_parse_and_check_json_are_one_object_per_entry():
+    runner = CliRunner()
+    text = HELLO + "\nzzz\n" + HELLO + "\n"
+    for command in (["parse", "--json", "-"], ["check", "--json", "-"]):
+        result = runner.invoke(main, command, input=text)
+        lines = [json.loads(line) for line in result.stdout.splitlines()]
+        assert [(line["entry"], line["status"]) for line in lines] == [
+            (1, "ok"), (2, "error"), (3, "ok")], command
+    broken = runner.invoke(main, ["check", "--json", "-"], input="<spml><entry")
+    (line,) = [json.loads(x) for x in broken.stdout.splitlines()]
+    assert line["entry"] is None and line["status"] == "error"
+    assert line["diagnostics"][0]["code"] == "SW200"
+    parsed = runner.invoke(main, ["parse", "--json", "-"], input="<spml><entry")
+    assert json.loads(parsed.stdout)["diagnostics"][0]["code"] == "SW200"
+
+
+@pytest.mark.slow
+def test_the_whole_dev_dictionary(tmp_path):
+    """The issue's run: every one of the 10,708 entries reported once, with --jobs 2."""
+    report = tmp_path / "report.jsonl"
+    done = batch(str(shared_file(DEV_DICTIONARY)), "-o", str(tmp_path / "out"), "--jobs", "2",
+                 "--report", str(report))
+    assert done.returncode == 1, done.stderr  # the dictionary has entries without a sign
+    records = read_report(report)
+    assert len(records) == 10708
+    assert [r["entry"] for r in records] == list(range(1, 10709))
+    failed = [r for r in records if r["status"] == "error"]
+    assert failed and all(r["diagnostics"] for r in failed)
+    assert {d["code"] for r in failed for d in r["diagnostics"]} >= {"SW205", "SW410"}
+    written = [r for r in records if r["output"]]
+    assert len(written) + 1 == len(list((tmp_path / "out").iterdir()))
+    assert read_stamp(Path(written[-1]["output"]))["fingerprint"]
+
+
+def test_texts_keep_their_sentence_alone_and_in_bundles(tmp_path):
+    source = tmp_path / "texts.fsw"
+    source.write_text((HELLO + " " + HELLO + "\n") * 2)
+    assert batch(str(source), "-o", str(tmp_path / "files"), "--quiet").returncode == 0
+    document, _ = read_glb((tmp_path / "files" / "00002-entry.glb").read_bytes())
+    assert [a["name"] for a in document["animations"]] == ["sign-1", "sign-2", "sentence"]
+    assert batch(str(source), "-o", str(tmp_path / "bundle"), "--bundle",
+                 "--quiet").returncode == 0
+    document, _ = read_glb((tmp_path / "bundle" / "bundle-001.glb").read_bytes())
+    named = {a["name"]: [s["name"] for s in a["extras"].get("signs", ())]
+             for a in document["animations"]}
+    assert named["sentence-2"] == ["sign-1-2", "sign-2-2"] and named["sentence"] == [
+        "sign-1", "sign-2"]
