@@ -24,6 +24,7 @@ UNIT_TOLERANCE = 1e-3
 _GIMBAL = 1e-9  # cos(middle angle) below which the first and last angle cannot be told apart
 _NEAR_GIMBAL = 1e-6  # ... below which the split at the lock is tried too (see _clamp_joint)
 _EVEN_ORDERS = ("xyz", "yzx", "zxy")
+_TWO_PI = 2 * np.pi
 
 
 @dataclass(frozen=True, slots=True)
@@ -243,9 +244,15 @@ def _outside(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per angle: is it outside [lo, hi], and its distance round the circle to lo and to hi."""
     inside = (angles >= lo) & (angles <= hi)
-    to_lo = np.mod(lo - angles, 2 * np.pi)
-    to_hi = np.mod(angles - hi, 2 * np.pi)
-    return ~inside, to_lo, to_hi
+    return ~inside, _round_circle(lo - angles), _round_circle(angles - hi)
+
+
+def _round_circle(x: np.ndarray) -> np.ndarray:
+    """``np.mod(x, 2 pi)``: for the differences of two angles in [-pi, pi] (all of them, here)
+    by one addition, which a float modulo costs ten times more than."""
+    if x.size and np.abs(x).max() >= _TWO_PI:
+        return np.mod(x, _TWO_PI)
+    return np.where(x < 0, x + _TWO_PI, x)
 
 
 def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -269,11 +276,14 @@ def _clamp_circular(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.nd
 def matrix_from_quaternion(quats: np.ndarray) -> np.ndarray:
     """Rotation matrices (N, 3, 3) of unit quaternions (N, 4) in (w, x, y, z) order."""
     w, x, y, z = quats[:, 0], quats[:, 1], quats[:, 2], quats[:, 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
-    ], axis=-2)
+    m = np.empty((len(quats), 3, 3))
+    m[:, 0, 0], m[:, 0, 1], m[:, 0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), \
+        2 * (x * z + w * y)
+    m[:, 1, 0], m[:, 1, 1], m[:, 1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), \
+        2 * (y * z - w * x)
+    m[:, 2, 0], m[:, 2, 1], m[:, 2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), \
+        1 - 2 * (x * x + y * y)
+    return m
 
 
 def _axis_matrix(axis: int, angles: np.ndarray) -> np.ndarray:
@@ -329,9 +339,9 @@ def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton products p * q of (N, 4) quaternions (w, x, y, z): q applies first."""
     pw, px, py, pz = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
     qw, qx, qy, qz = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    return np.stack([
-        pw * qw - px * qx - py * qy - pz * qz,
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-    ], axis=-1)
+    out = np.empty(np.broadcast_shapes(p.shape, q.shape))
+    out[:, 0] = pw * qw - px * qx - py * qy - pz * qz
+    out[:, 1] = pw * qx + px * qw + py * qz - pz * qy
+    out[:, 2] = pw * qy - px * qz + py * qw + pz * qx
+    out[:, 3] = pw * qz + px * qy - py * qx + pz * qw
+    return out
