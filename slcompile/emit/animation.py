@@ -9,7 +9,8 @@ before, the clip's ``extras`` thawed into JSON with sorted keys.  The arrays go 
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Mapping
+from typing import Any, Callable
 
 import numpy as np
 
@@ -69,15 +70,17 @@ def _outputs(path: str, values: np.ndarray, add: Add) -> list[int]:
     flips = np.concatenate([np.zeros((len(q), 1), bool),
                             np.sum(q[:, 1:] * q[:, :-1], axis=-1) < 0], axis=1)
     q = q * np.where(np.logical_xor.accumulate(flips, axis=1), -1.0, 1.0)[..., None]
-    q_xyzw = q[..., [1, 2, 3, 0]]
+    q_xyzw = np.ascontiguousarray(q[..., [1, 2, 3, 0]], dtype="<f4")  # as stored, at once
     return [add(v, accessor_type="VEC4", view=OUTPUT_VIEW) for v in q_xyzw]
 
 
 def thaw(value: Any) -> Any:
     """Frozen JSON data (see :func:`slcompile.ir.pose.freeze_json`) as dicts with sorted keys
     and lists."""
-    if isinstance(value, Mapping):
-        return {key: thaw(value[key]) for key in sorted(value)}
+    if isinstance(value, (str, int, float)) or value is None:  # most values: leaves
+        return value
     if isinstance(value, tuple):
         return [thaw(v) for v in value]
+    if isinstance(value, Mapping):
+        return {key: thaw(value[key]) for key in sorted(value)}
     return value

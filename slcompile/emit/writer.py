@@ -75,12 +75,14 @@ class _Items:
         self.text = _Store(True) if spool else None
         self.count = 0
 
-    def append(self, item: dict) -> None:
+    def extend(self, items: list[dict]) -> None:
+        if not items:
+            return
         if self.objects is not None:
-            self.objects.append(item)
-        else:
-            self.text.append(((b"," if self.count else b"") + json_text(item).encode()))
-        self.count += 1
+            self.objects.extend(items)
+        else:  # one dump for all: the list's text without its brackets
+            self.text.append((b"," if self.count else b"") + json_text(items)[1:-1].encode())
+        self.count += len(items)
 
     def close(self) -> None:
         if self.text is not None:
@@ -147,14 +149,14 @@ class GltfWriter:
             return number
 
         animation = animation_of(clip, self._index, add)
-        for view, padded, accessor in staged:
+        for view, padded, _ in staged:
             self._views[view].append(padded)
-            self._accessors.append(accessor)
+        self._accessors.extend([accessor for _, _, accessor in staged])
         for key, number in staged_keys.items():
             if len(self._recent) >= RECENT_ARRAYS:
                 del self._recent[next(iter(self._recent))]
             self._recent[key] = number
-        self._animations.append(animation)
+        self._animations.extend([animation])
         self._names.add(clip.name)
 
     # --- the finished file -------------------------------------------------------------
