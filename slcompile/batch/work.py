@@ -22,7 +22,8 @@ from slcompile import errors
 from slcompile.api import atomic_write
 from slcompile.batch import naming, resume
 from slcompile.batch.report import entry_record
-from slcompile.emit.gltf import GltfOutput, emit_gltf
+from slcompile.emit.gltf import GltfOutput, emit_gltf, head
+from slcompile.emit.writer import GltfWriter
 from slcompile.errors import Diagnostic
 from slcompile.ir.pose import Clip
 from slcompile.ir.sign import Document, Entry
@@ -60,6 +61,8 @@ class Job:
 
 
 _STATE: dict = {}
+"""The run's :class:`Job`, set by the runner just before it forks its workers, which inherit
+it: a module variable because fork shares the parsed input this way without pickling it."""
 
 
 def set_job(job: Job) -> None:
@@ -120,7 +123,7 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
         unrealised = _unrealised(job, entry, found)
         if clips:
             core = _core(found, True, unrealised)
-            gltf = emit_gltf(job.avatar.skeleton, clips)
+            gltf = _skeleton_file(job, clips)
             data = _glb(gltf, {"fingerprint": print_, "records": [core]})
             try:
                 atomic_write(path, data)
@@ -232,11 +235,9 @@ def _compile_alone(job: Job, document: Document, entry: Entry):
 
 
 def _body(job: Job):
-    from slcompile.solve.body import BodyModel
+    from slcompile.compiler import body_model
 
-    if "body" not in _STATE:
-        _STATE["body"] = BodyModel(job.avatar.skeleton)
-    return _STATE["body"]
+    return body_model(job.avatar)
 
 
 def _parse_diagnostics(document: Document, entry: Entry) -> tuple[Diagnostic, ...]:
@@ -328,6 +329,18 @@ def _resumed(document: Document, entry: Entry, core: dict, path: Path) -> dict:
                         output=str(path) if has_output else None,
                         size=path.stat().st_size if has_output else None,
                         unrealised=core["unrealised"], resumed=True, status=core["status"])
+
+
+def _skeleton_file(job: Job, clips: Sequence[Clip]) -> GltfOutput:
+    """``emit_gltf(skeleton, clips)``, with the skeleton's part of the file made once per
+    avatar (kept in its memo) rather than once per entry."""
+    memo = getattr(job.avatar, "memo", {})
+    if "skeleton_head" not in memo:
+        memo["skeleton_head"] = head(job.avatar.skeleton)
+    writer = GltfWriter(*memo["skeleton_head"])
+    for clip in clips:
+        writer.add(clip)
+    return GltfOutput(*writer.result())
 
 
 def _glb(gltf: GltfOutput, stamp: dict) -> bytes:
