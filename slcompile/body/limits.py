@@ -323,15 +323,21 @@ def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
 
 def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:
     """Unit quaternions (N, 4) (w, x, y, z) of angles (N, 3) as :func:`euler_from_quaternion`
-    returns them."""
-    result = np.zeros((len(angles), 4))
-    result[:, 0] = 1.0
-    for column, axis in enumerate(order):
-        half = angles[:, column] / 2
-        step = np.zeros_like(result)
-        step[:, 0] = np.cos(half)
-        step[:, 1 + AXES.index(axis)] = np.sin(half)
-        result = quaternion_multiply(step, result)  # later rotations act on the left
+    returns them: q = q3(c) q2(b) q1(a) about the axes i, j, k of ``order``, multiplied out
+    (with e_i x e_j = s e_k, s = 1 for the even orders, -1 for the odd ones)."""
+    i, j, k = (AXES.index(a) for a in order)
+    if len({i, j, k}) != 3:
+        raise ValueError(f"order {order!r}: three different axes (Tait-Bryan) are needed")
+    s = 1.0 if order in _EVEN_ORDERS else -1.0
+    half = np.asarray(angles, float) / 2
+    cos, sin = np.cos(half), np.sin(half)
+    ca, cb, cc = cos[:, 0], cos[:, 1], cos[:, 2]
+    sa, sb, sc = sin[:, 0], sin[:, 1], sin[:, 2]
+    result = np.empty((len(half), 4))
+    result[:, 0] = cc * cb * ca + s * sc * sb * sa
+    result[:, 1 + i] = cc * cb * sa - s * sc * sb * ca
+    result[:, 1 + j] = cc * sb * ca + s * sc * cb * sa
+    result[:, 1 + k] = sc * cb * ca - s * cc * sb * sa
     return result
 
 

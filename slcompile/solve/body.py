@@ -123,17 +123,13 @@ class BodyModel:
         wrist = prefix + "wrist"
         position = {wrist: np.zeros(3)}
         frame = {wrist: np.eye(3)}
-        for name in skeleton.names:
-            joint = skeleton[name]
-            if not name.startswith(prefix) or joint.parent not in position or name == wrist:
-                continue
-            parent = joint.parent
-            position[name] = position[parent] + frame[parent] @ np.asarray(
-                skeleton.offset(name), float)
+        for name, parent, offset in self.memo(("below_wrist", prefix),
+                                              lambda: self._below_wrist(prefix)):
+            position[name] = position[parent] + frame[parent] @ offset
             local = rotations.get(name)
             frame[name] = frame[parent] @ (matrix_from_q_wxyz(local) if local is not None
                                            else np.eye(3))
-        finger_axis, palm_axis = hand_axes(skeleton, side)
+        _, palm_axis = hand_axes(skeleton, side)
         knuckles = np.mean([position[f"{prefix}{f}1"] for f in FINGERS], axis=0)
         palm = 0.5 * (position[f"{prefix}middle1"] + position[f"{prefix}middle0"])
         points = {
@@ -147,3 +143,14 @@ class BodyModel:
         for digit in ("thumb", *FINGERS):
             points[f"{digit}_tip"] = position[f"{prefix}{digit}_tip"]
         return points
+
+    def _below_wrist(self, prefix: str) -> tuple[tuple[str, str, np.ndarray], ...]:
+        """The joints below a wrist, parents first, with their parents and rest offsets."""
+        skeleton = self.skeleton
+        found, below = [], {prefix + "wrist"}
+        for name in skeleton.names:
+            parent = skeleton[name].parent
+            if name.startswith(prefix) and parent in below:
+                below.add(name)
+                found.append((name, parent, np.asarray(skeleton.offset(name), float)))
+        return tuple(found)
