@@ -34,12 +34,16 @@ class AvatarError(ValueError):
 
 
 class Output(NamedTuple):
-    """A compiled file: the glTF, the diagnostics and the signs that could not be compiled."""
+    """A compiled file: the glTF (in memory, from :func:`compile_to_gltf`; None from
+    :func:`compile_to_file`), the diagnostics, the signs that could not be compiled, the
+    number of clips and the bytes written (:func:`compile_to_file`; 0 when no sign compiled
+    and nothing was written)."""
 
-    gltf: GltfOutput
+    gltf: GltfOutput | None
     per_document: tuple[tuple[Diagnostic, ...], ...]
     failed: tuple[str, ...]
     clips: int
+    size: int = 0
 
     @property
     def diagnostics(self) -> tuple[Diagnostic, ...]:
@@ -104,23 +108,9 @@ def emit_on(avatar: Avatar, clips: Sequence, per_document: tuple = (), *, mesh: 
     return emit_gltf(avatar.skeleton, clips), per_document
 
 
-class Written(NamedTuple):
-    """What :func:`compile_to_file` wrote: the bytes (0 when no sign could be compiled and
-    nothing was written), the diagnostics by document, the signs not compiled, the clips."""
-
-    size: int
-    per_document: tuple[tuple[Diagnostic, ...], ...]
-    failed: tuple[str, ...]
-    clips: int
-
-    @property
-    def diagnostics(self) -> tuple[Diagnostic, ...]:
-        return tuple(d for found in self.per_document for d in found)
-
-
 def compile_to_file(documents: Sequence[Document], out: BinaryIO, *, avatar: Avatar,
                     mesh: bool = True, options: CompileOptions = CompileOptions(),
-                    fmt: str = "glb") -> Written:
+                    fmt: str = "glb") -> Output:
     """Compile ``documents`` and write them on ``avatar`` to ``out`` as .glb (or
     ``fmt="gltf"``), the same bytes as :func:`compile_to_gltf` gives.  Each clip is spooled
     to disk as soon as it is solved, so memory stays flat however many signs there are;
@@ -130,14 +120,14 @@ def compile_to_file(documents: Sequence[Document], out: BinaryIO, *, avatar: Ava
         data = (done.gltf.glb() if fmt == "glb" else done.gltf.gltf().encode()) \
             if done.clips else b""
         out.write(data)
-        return Written(len(data), done.per_document, done.failed, done.clips)
+        return done._replace(gltf=None, size=len(data))
     document, blob, index = head(avatar.skeleton, mesh=avatar.mesh if mesh else None,
                                  morphs=avatar.morphs if mesh else ())
     with GltfWriter(document, blob, index, spool=True) as writer:
         compiled = compile_documents(documents, body_model(avatar), options,
                                      on_clip=writer.add)
         size = writer.write(out, fmt) if writer.clips else 0
-        return Written(size, compiled.per_document, compiled.failed, writer.clips)
+        return Output(None, compiled.per_document, compiled.failed, writer.clips, size)
 
 
 def fingerspelling(word: str, alphabet: str) -> Document:
