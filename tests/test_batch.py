@@ -332,3 +332,25 @@ def test_texts_keep_their_sentence_alone_and_in_bundles(tmp_path):
              for a in document["animations"]}
     assert named["sentence-2"] == ["sign-1-2", "sign-2-2"] and named["sentence"] == [
         "sign-1", "sign-2"]
+
+
+def test_a_signal_waits_while_a_task_is_being_reported():
+    """SIGTERM during the writing of a task's records is raised only after it (a report with a
+    task half written and then reported again as not done once lost entries)."""
+    from slcompile.batch.runner import Interrupted, _Stop
+
+    stop = _Stop()
+    previous = stop.install()
+    written = []
+    try:
+        with pytest.raises(Interrupted):
+            with stop.held():
+                os.kill(os.getpid(), signal.SIGTERM)
+                written.append("after the signal")  # still runs: the block is not cut
+        assert written == ["after the signal"]
+        with pytest.raises(Interrupted):  # outside a held block it stops at once
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)
+    finally:
+        stop.uninstall(previous)
+    assert signal.getsignal(signal.SIGTERM) is previous[signal.SIGTERM]

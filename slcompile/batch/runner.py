@@ -11,6 +11,7 @@ their temporary files and report the entries not done (SW412); so does the first
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import multiprocessing
 import signal
@@ -38,8 +39,8 @@ LAYOUT = 1
 
 
 class Interrupted(BaseException):
-    """SIGTERM arrived (a BaseException, like KeyboardInterrupt, so that no handler of
-    compile errors takes it for one)."""
+    """SIGTERM or SIGINT arrived (a BaseException, like KeyboardInterrupt, so that no handler
+    of compile errors takes it for one)."""
 
     def __init__(self, signal_number: int):
         super().__init__(signal.Signals(signal_number).name)
@@ -115,15 +116,28 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
         else:  # an input's own record, before its entries
             writer.add(*slot)
     meter = Progress(total, progress, enabled=show_progress)
+    stop = _Stop()
+    previous = stop.install()
+    try:
+        stopped = _run(job, tasks, writer, meter, stop, fail_fast, out_dir)
+    finally:
+        stop.uninstall(previous)
+    return Summary(total, writer.tally, time.monotonic() - started, stopped)
+
+
+def _run(job: Job, tasks: list[Task], writer: ReportWriter, meter: Progress, stop: "_Stop",
+         fail_fast: bool, out_dir: Path) -> str | None:
+    """Run the tasks, writing each one's records as it finishes and, when the run stops early,
+    those of the tasks not heard back from; returns why it stopped early, or None."""
     stopped = None
     done: set[int] = set()
-    previous = _handle_signals()
-    results = _results(job, tasks, options.jobs)
+    results = _results(job, tasks, job.options.jobs)
     try:
         for index, records in results:
-            done.add(index)
-            writer.add(index, records)
-            meter.update(meter.done + sum(r["entry"] is not None for r in records))
+            with stop.held():  # a task is reported whole and once, whenever a signal comes
+                done.add(index)
+                writer.add(index, records)
+                meter.update(meter.done + sum(r["entry"] is not None for r in records))
             if fail_fast and any(r["status"] == "error" for r in records):
                 stopped = "fail-fast"
                 break
@@ -132,15 +146,15 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
     except KeyboardInterrupt:
         stopped = "SIGINT"
     finally:
+        stop.holding = True  # stopping now: later signals wait until the report is whole
         results.close()  # the workers are stopped before their temporary files are swept
-        _restore_signals(previous)
         resume.remove_partials(out_dir)
     meter.finish()
     for task in tasks:
         if task.index not in done:
             writer.add(task.index, _not_done(job, task, stopped))
     writer.close()
-    return Summary(total, writer.tally, time.monotonic() - started, stopped)
+    return stopped
 
 
 def _slots(documents: Sequence[Document], bundle: bool, bundle_entries: int):
@@ -185,18 +199,39 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def _handle_signals():
-    def stop(number, frame):
+class _Stop:
+    """SIGTERM and SIGINT in the main process, raised as :class:`Interrupted`, except while
+    :meth:`held`: then the signal waits until the held block has finished."""
+
+    def __init__(self) -> None:
+        self.holding = False
+        self.pending: int | None = None
+
+    def __call__(self, number, frame) -> None:
+        if self.holding:
+            self.pending = number
+            return
         raise Interrupted(number)
 
-    if sys.platform == "win32":
-        return None
-    return signal.signal(signal.SIGTERM, stop)
+    @contextlib.contextmanager
+    def held(self):
+        self.holding = True
+        try:
+            yield
+        finally:
+            self.holding = False
+            if self.pending is not None:
+                number, self.pending = self.pending, None
+                raise Interrupted(number)
 
+    def install(self):
+        if sys.platform == "win32":
+            return None
+        return {number: signal.signal(number, self) for number in (signal.SIGTERM, signal.SIGINT)}
 
-def _restore_signals(previous) -> None:
-    if previous is not None:
-        signal.signal(signal.SIGTERM, previous)
+    def uninstall(self, previous) -> None:
+        for number, handler in (previous or {}).items():
+            signal.signal(number, handler)
 
 
 def _not_done(job: Job, task: Task, why: str | None) -> list[dict]:
