@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import DEV_DICTIONARY, REPO, shared_file
-from gltf_tools import read_glb, validate
+from gltf_tools import read_glb, three_check, validate
 from slcompile.batch import naming
 from slcompile.batch.progress import Progress
 from slcompile.batch.resume import read_stamp
@@ -180,6 +180,8 @@ def test_corrupt_entries_among_good_ones(tmp_path):
     assert len(stamp["fingerprint"]) == 64 and stamp["records"][0]["status"] == "ok"
     reports = validate(tmp_path / "out" / "00001-hello.glb", tmp_path / "out" / "avatar.glb")
     assert [r["numErrors"] + r["numWarnings"] for r in reports] == [0, 0]
+    played = three_check(tmp_path / "out" / "00006-ca-va.glb", clip="Ça va?", times=[0.5])
+    assert [a["name"] for a in played["animations"]] == ["Ça va?"]
 
 
 def test_an_entry_file_is_the_entry_compiled_alone(tmp_path):
@@ -220,6 +222,10 @@ def test_bundles_hold_the_avatar_and_the_clips_of_a_part(dev_slice, tmp_path):
     names = [a["name"] for a in document["animations"]]
     assert len(names) == len(set(names)) == sum(1 for r in report[:100] if r["output"])
     assert document["meshes"]
+    reports = validate(out / "bundle-001.glb")
+    assert reports[0]["numErrors"] + reports[0]["numWarnings"] == 0, reports[0]["messages"]
+    played = three_check(out / "bundle-001.glb", clip=names[0], times=[0.5])
+    assert len(played["animations"]) == len(names) and played["skinnedMeshes"]
     first = outputs(out)
     again = batch(str(dev_slice), "-o", str(out), "--bundle", "--bundle-entries", "100",
                   "--resume", "--quiet", "--report", str(tmp_path / "r.jsonl"))
