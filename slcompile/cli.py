@@ -8,6 +8,7 @@ to stdout, since the report is what it is asked for); the exit code comes from o
 from __future__ import annotations
 
 import functools
+import importlib
 import json
 import sys
 from pathlib import Path
@@ -37,7 +38,26 @@ MAX_BYTES = click.option("--max-bytes", type=click.IntRange(1), default=DEFAULT_
                          show_default=True, help="Refuse inputs larger than this.")
 
 
-@click.group(context_settings=CONTEXT)
+class _Commands(click.Group):
+    """The command group.  The commands in ``LAZY`` live in their own packages (which take
+    their options from this module) and are imported only when used, so that every other
+    command starts without loading them."""
+
+    LAZY = {"preview": "slcompile.preview.command:preview_command",
+            "render": "slcompile.render.command:render_command",
+            "retarget": "slcompile.retarget.command:retarget_command"}
+
+    def list_commands(self, ctx) -> list[str]:
+        return sorted({*super().list_commands(ctx), *self.LAZY})
+
+    def get_command(self, ctx, name: str):
+        if name in self.LAZY and name not in self.commands:
+            module, attribute = self.LAZY[name].split(":")
+            self.add_command(getattr(importlib.import_module(module), attribute), name)
+        return super().get_command(ctx, name)
+
+
+@click.group(cls=_Commands, context_settings=CONTEXT)
 @click.version_option(__version__, "-V", "--version", prog_name="slcompile")
 def main() -> None:
     """slcompile: compile written sign language (SignWriting) to 3D animation.
@@ -228,21 +248,40 @@ def convert_command(inputs: tuple[str, ...], fmt: str | None, max_bytes: int, ta
     sys.exit(_exit_code(failed))
 
 
-def _timing_options(function):
-    for option in reversed([
-        click.option("--avatar", default="man", show_default=True,
-                     help="A packaged avatar (man, bigman, woman, boy) or an avatar .glb."),
-        click.option("--no-mesh", is_flag=True, help="Write the skeleton alone, no mesh."),
-        click.option("--fps", type=click.FloatRange(1, 240), default=30.0, show_default=True,
-                     help="Key times fall on frames of this rate."),
-        click.option("--speed", type=click.FloatRange(0.1, 10), default=1.0, show_default=True,
-                     help="Play every sign this many times faster."),
-        click.option("--left-handed", is_flag=True, help="Sign with the left hand leading."),
-        click.option("-o", "--output", required=True, type=click.Path(allow_dash=True),
-                     help="OUT.glb or OUT.gltf (`-` writes .glb to stdout)."),
-    ]):
+_AVATAR = click.option("--avatar", default="man", show_default=True,
+                       help="A packaged avatar (man, bigman, woman, boy) or an avatar .glb.")
+_NO_MESH = click.option("--no-mesh", is_flag=True, help="Write the skeleton alone, no mesh.")
+_FPS = click.option("--fps", type=click.FloatRange(1, 240), default=30.0, show_default=True,
+                    help="Key times fall on frames of this rate.")
+_SPEED = click.option("--speed", type=click.FloatRange(0.1, 10), default=1.0, show_default=True,
+                      help="Play every sign this many times faster.")
+_LEFT_HANDED = click.option("--left-handed", is_flag=True, help="Sign with the left hand leading.")
+_GLB_OUTPUT = click.option("-o", "--output", required=True, type=click.Path(allow_dash=True),
+                           help="OUT.glb or OUT.gltf (`-` writes .glb to stdout).")
+
+
+def _with(options, function):
+    for option in reversed(options):
         function = option(function)
     return function
+
+
+def _sources(function):
+    """INPUTS, --fsw texts, --from and --max-bytes: what every command that compiles reads."""
+    return _with([click.argument("inputs", nargs=-1, type=click.Path(allow_dash=True)),
+                  click.option("--fsw", "inline", multiple=True,
+                               help="A sign or text in FSW, inline."),
+                  FROM, MAX_BYTES], function)
+
+
+def _body_options(function):
+    """--avatar, --fps, --speed and --left-handed: the body and the timing of a compile."""
+    return _with([_AVATAR, _FPS, _SPEED, _LEFT_HANDED], function)
+
+
+def _timing_options(function):
+    """The body and timing options with --no-mesh and -o OUT.glb|OUT.gltf."""
+    return _with([_AVATAR, _NO_MESH, _FPS, _SPEED, _LEFT_HANDED, _GLB_OUTPUT], function)
 
 
 def _api_options(avatar_name, no_mesh, options):
@@ -281,10 +320,7 @@ def _compile_and_write(documents, texts, avatar_name, no_mesh, options, output) 
 
 
 @main.command("compile", context_settings=CONTEXT)
-@click.argument("inputs", nargs=-1, type=click.Path(allow_dash=True))
-@click.option("--fsw", "inline", multiple=True, help="A sign or text in FSW, inline.")
-@FROM
-@MAX_BYTES
+@_sources
 @_timing_options
 @click.option("--no-sentence", is_flag=True, help="No `sentence` clip for texts.")
 @click.option("-j", "--jobs", type=click.IntRange(1, 64), default=1, show_default=True,
@@ -310,13 +346,7 @@ def compile_command(inputs, inline, fmt, max_bytes, avatar, no_mesh, fps, speed,
               help="The folder for one .glb per entry and avatar.glb (or the bundles).")
 @FROM
 @MAX_BYTES
-@click.option("--avatar", default="man", show_default=True,
-              help="A packaged avatar (man, bigman, woman, boy) or an avatar .glb.")
-@click.option("--fps", type=click.FloatRange(1, 240), default=30.0, show_default=True,
-              help="Key times fall on frames of this rate.")
-@click.option("--speed", type=click.FloatRange(0.1, 10), default=1.0, show_default=True,
-              help="Play every sign this many times faster.")
-@click.option("--left-handed", is_flag=True, help="Sign with the left hand leading.")
+@_body_options
 @click.option("--no-sentence", is_flag=True, help="No `sentence` clip for texts.")
 @click.option("-j", "--jobs", type=click.IntRange(1, 64), default=1, show_default=True,
               help="Worker processes (the output is the same whatever this is).")
@@ -495,16 +525,3 @@ def symbols_command(queries: tuple[str, ...], as_json: bool) -> None:
             click.echo(f"  size        {info['width']} x {info['height']} FSW units; SWU "
                        f"{info['swu']}")
     sys.exit(_exit_code(failed))
-
-
-from slcompile.preview.command import preview_command  # noqa: E402 (it reuses the options above)
-
-main.add_command(preview_command)
-
-from slcompile.render.command import render_command  # noqa: E402 (it reuses the options above)
-
-main.add_command(render_command)
-
-from slcompile.retarget.command import retarget_command  # noqa: E402 (it reuses the helpers above)
-
-main.add_command(retarget_command)

@@ -4,6 +4,14 @@ avatar, the signs' SignWriting and readings, playback controls and keyboard fing
 :mod:`.command` is the command line; the browser side is ``template/``, three.js is ``vendor/``.
 """
 
-from slcompile.preview.page import Preview, build_preview
-
 __all__ = ["Preview", "build_preview"]
+
+
+def __getattr__(name: str):
+    # on first use: the command line imports this package's command at start-up, and the
+    # page's imports (the whole compiler) are not needed until a page is built
+    if name in __all__:
+        from slcompile.preview import page
+
+        return getattr(page, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -10,18 +10,19 @@ from pathlib import Path
 import click
 
 from slcompile import errors
-from slcompile.cli import (CONTEXT, FROM, MAX_BYTES, _avatar_or_exit, _guard,
-                           _inputs_and_inline, _report, _timing_options)
+from slcompile.api import atomic_write
+from slcompile.cli import (_NO_MESH, CONTEXT, _avatar_or_exit, _body_options, _guard,
+                           _inputs_and_inline, _report, _sources)
 
 PAGE_SUFFIXES = (".html", ".htm")
 
 
 @click.command("preview", context_settings=CONTEXT)
-@click.argument("inputs", nargs=-1, type=click.Path(allow_dash=True))
-@click.option("--fsw", "inline", multiple=True, help="A sign or text in FSW, inline.")
-@FROM
-@MAX_BYTES
-@_timing_options
+@_sources
+@_body_options
+@_NO_MESH
+@click.option("-o", "--output", required=True, type=click.Path(allow_dash=True),
+              help="PAGE.html (`-` writes the page to stdout).")
 @click.option("--alphabet", default="ase", show_default=True,
               help="The manual alphabet the keyboard fingerspells (lexicon/alphabets).")
 @click.option("--title", default="slcompile preview", show_default=True,
@@ -77,12 +78,4 @@ def _write_page(page: str, path: str) -> None:
         sys.stdout.write(page)
         sys.stdout.flush()
         return
-    partial = Path(path).with_name(Path(path).name + ".part")  # no half-written page on a crash
-    partial.write_text(page, encoding="utf-8", newline="\n")
-    partial.replace(path)
-
-
-# the timing options are shared with `compile`, whose -o names a glTF file; here it is the page
-for _param in preview_command.params:
-    if _param.name == "output":
-        _param.help = "PAGE.html (`-` writes the page to stdout)."
+    atomic_write(Path(path), page.encode("utf-8"))  # no half-written page on a crash

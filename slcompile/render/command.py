@@ -8,30 +8,16 @@ from pathlib import Path
 
 import click
 
-from slcompile.cli import (CONTEXT, FROM, MAX_BYTES, _avatar_or_exit, _guard,
-                           _inputs_and_inline, _report, _timing_options)
+from slcompile.cli import (CONTEXT, _avatar_or_exit, _body_options, _guard,
+                           _inputs_and_inline, _report, _sources)
 from slcompile.render.sheet import MAX_FRAMES, MAX_ROWS_PER_PAGE
 
 VIEW_CHOICES = {"front": ("front",), "side": ("side",), "both": ("front", "side")}
-SHARED_OPTIONS = ("avatar", "fps", "speed", "left_handed")
-"""The options of ``slcompile compile`` that a sheet takes too (not --no-mesh, nor its -o)."""
-
-
-def _shared_options(function):
-    """Add ``compile``'s --avatar, --fps, --speed and --left-handed, as cli.py defines them."""
-    harvested = {p.name: p for p in _timing_options(lambda: None).__click_params__}
-    params = getattr(function, "__click_params__", [])
-    params.extend(harvested[name] for name in reversed(SHARED_OPTIONS))
-    function.__click_params__ = params
-    return function
 
 
 @click.command("render", context_settings=CONTEXT)
-@click.argument("inputs", nargs=-1, type=click.Path(allow_dash=True))
-@click.option("--fsw", "inline", multiple=True, help="A sign or text in FSW, inline.")
-@FROM
-@MAX_BYTES
-@_shared_options
+@_sources
+@_body_options
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
               help="SHEET.png (more rows than a page holds: SHEET-1.png, SHEET-2.png, ...).")
 @click.option("--frames", type=click.IntRange(1, MAX_FRAMES), default=None,

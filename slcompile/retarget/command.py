@@ -14,7 +14,6 @@ import click
 
 from slcompile import errors
 from slcompile.cli import CONTEXT, _guard, _report
-from slcompile.retarget import RetargetError, read_target_file, retarget
 
 
 @click.command("retarget", context_settings=CONTEXT)
@@ -27,6 +26,9 @@ from slcompile.retarget import RetargetError, read_target_file, retarget
 @_guard
 def retarget_command(clips: str, avatar: str, output: str) -> None:
     """Put the animations of CLIPS (written by `slcompile compile`) on another avatar."""
+    from slcompile.api import write_output
+    from slcompile.retarget import RetargetError, read_target_file, retarget
+
     suffix = Path(output).suffix.lower()
     if suffix not in (".glb", ".gltf"):
         raise click.BadParameter("the output must end in .glb or .gltf", param_hint="-o")
@@ -42,9 +44,6 @@ def retarget_command(clips: str, avatar: str, output: str) -> None:
         _report([exc.diagnostic], avatar if exc.diagnostic.code != "SW446" else clips, None)
         sys.exit(1)
     _report(done.notes, avatar, None)
-    payload = done.output.glb() if suffix == ".glb" else done.output.gltf().encode()
-    partial = Path(output).with_name(Path(output).name + ".part")  # never half a file
-    partial.write_bytes(payload)
-    partial.replace(output)
+    write_output(done.output, output)  # through a temporary file: never half a file
     count = len(done.output.document.get("animations", []))
     click.echo(f"{output}: {count} animations (rig: {done.rig.short})", err=True)
