@@ -139,7 +139,7 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
     gaps: list[float] = []
     failed: list[str] = []
     taken: set[str] = set()
-    for result in _results(_parts(documents, options.jobs), body, options, keyframes,
+    for result in _results(_parts(documents), body, options, keyframes,
                            for_sentence):
         per_document[result.document].extend(result.diagnostics)
         for clip in result.clips:
@@ -187,25 +187,23 @@ def _start_worker(skeleton) -> None:
     _WORKER["keyframes"] = load_keyframes()
 
 
-def _parts(documents: Sequence[Document], jobs: int = 1) -> list[_Part]:
-    """The documents' entries in slices of ``PART_ENTRIES``, with the signs' clip names
-    (``jobs`` does not change them: the output is the same whatever it is)."""
+def _parts(documents: Sequence[Document]) -> list[_Part]:
+    """The documents' entries in slices of ``PART_ENTRIES``, with the clip name of each of
+    their signs (given in input order, so that they do not depend on how the work is shared)."""
     taken: set[str] = set()
     number = 0
     parts = []
     for index, document in enumerate(documents):
-        names: dict[tuple[int, int], str] = {}
-        for entry in document.entries:
-            for position, item in enumerate(entry.items):
-                if isinstance(item, Sign):
-                    number += 1
-                    names[(entry.number, position)] = unique_name(_name(entry, number), taken)
-        size = PART_ENTRIES
-        for start in range(0, max(1, len(document.entries)), max(1, size)):
-            entries = document.entries[start:start + size]
-            parts.append(_Part(index, document.name, document.format, entries,
-                               {k: v for k, v in names.items()
-                                if entries and entries[0].number <= k[0] <= entries[-1].number}))
+        for start in range(0, max(1, len(document.entries)), PART_ENTRIES):
+            entries = document.entries[start:start + PART_ENTRIES]
+            names: dict[tuple[int, int], str] = {}
+            for entry in entries:
+                for position, item in enumerate(entry.items):
+                    if isinstance(item, Sign):
+                        number += 1
+                        names[(entry.number, position)] = unique_name(_name(entry, number),
+                                                                      taken)
+            parts.append(_Part(index, document.name, document.format, entries, names))
     return parts
 
 

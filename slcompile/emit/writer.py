@@ -52,12 +52,11 @@ class _Store:
         self.size += len(data)
 
     def copy_to(self, out: BinaryIO) -> None:
-        self.file.seek(0)
-        while chunk := self.file.read(COPY_BYTES):
+        for chunk in self.chunks():
             out.write(chunk)
-        self.file.seek(0, io.SEEK_END)
 
     def chunks(self):
+        """The bytes so far, a megabyte at a time (appending may go on afterwards)."""
         self.file.seek(0)
         while chunk := self.file.read(COPY_BYTES):
             yield chunk

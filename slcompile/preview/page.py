@@ -113,7 +113,7 @@ def _letters_document(alphabet: str, taken: set[str]) -> Document:
 def _signs(documents, texts, clips, extras, left_handed) -> tuple[list[dict], dict | None]:
     """The page's rows of the sign clips (in clip order) and of the sentence clip, if any."""
     where: dict[str, tuple[int, int, int]] = {}
-    for part in _parts(documents, 1):
+    for part in _parts(documents):
         for (entry, position), name in part.names.items():
             where[name] = (part.document, entry, position)
     readings = [_readings(document, text, left_handed)

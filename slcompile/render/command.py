@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from slcompile.api import atomic_write
 from slcompile.cli import (CONTEXT, _avatar_or_exit, _body_options, _guard,
                            _inputs_and_inline, _report, _sources)
 from slcompile.render.sheet import MAX_FRAMES, MAX_ROWS_PER_PAGE
@@ -54,9 +55,7 @@ def render_command(inputs, inline, fmt, max_bytes, avatar, fps, speed, left_hand
         sys.exit(1)
     paths = page_paths(Path(output), len(rendered.pages))
     for page, path in zip(rendered.pages, paths):
-        partial = path.with_name(path.name + ".part")  # no half-written sheet on a crash
-        partial.write_bytes(png_bytes(page.image))
-        partial.replace(path)
+        atomic_write(path, png_bytes(page.image))  # no half-written sheet on a crash
     signs = sum(len(page.rows) for page in rendered.pages)
     click.echo(f"{', '.join(map(str, paths))}: {signs} sign{'s' * (signs != 1)}"
                + (f", {len(rendered.failed)} not compiled" if rendered.failed else ""),
