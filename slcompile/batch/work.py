@@ -22,7 +22,8 @@ from slcompile import errors
 from slcompile.api import atomic_write
 from slcompile.batch import naming, resume
 from slcompile.batch.report import entry_record
-from slcompile.emit.gltf import GltfOutput, emit_gltf, head
+from slcompile.compiler import emit_on
+from slcompile.emit.gltf import GltfOutput, head
 from slcompile.emit.writer import GltfWriter
 from slcompile.errors import Diagnostic
 from slcompile.ir.pose import Clip
@@ -160,8 +161,7 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
             cores.append(_core(found, bool(entry_clips), unrealised))
     output = size = None
     if clips:
-        gltf = job.avatar.emit(clips) if job.options.mesh else emit_gltf(job.avatar.skeleton,
-                                                                         clips)
+        gltf, _ = emit_on(job.avatar, clips, mesh=job.options.mesh)
         data = _glb(gltf, {"fingerprint": print_, "records": cores})
         try:
             atomic_write(path, data)
