@@ -14,7 +14,8 @@ from dataclasses import replace
 from slcompile import errors
 from slcompile.analyse import hands as hand_rules
 from slcompile.analyse import movement as move_rules
-from slcompile.analyse.placement import locate, reference_frame, written_point
+from slcompile.analyse.placement import (at_named_site, locate, reference_frame,
+                                          written_point)
 from slcompile.errors import Diagnostic
 from slcompile.ir.phonology import (Articulator, Contact, Dynamics, NonManual, Reading,
                                     Segment, Side)
@@ -81,14 +82,15 @@ def analyse(sign: Sign, *, left_handed: bool = False, entry: int | None = None,
             symbol.span, "the lexicon has no reading for this symbol here", entry))
     refinements = tuple((s.key, *found_refinement) for s in sign.sequence
                         if (found_refinement := templates.refinement(s.key)) is not None)
-    timelines = _refine(timelines, refinements, sites)
+    timelines = _refine(timelines, refinements, sites, symbols, frame, settings, left_handed)
     return Reading(timelines=tuple(timelines), dynamics=dynamics,
                    lane_shift=LANE_SHIFT[sign.box], refinements=refinements,
                    unrealised=unrealised, diagnostics=tuple(found))
 
 
-def _refine(timelines, refinements, sites):
-    """A detailed-location symbol that names a body site puts the first hand written there."""
+def _refine(timelines, refinements, sites, symbols, frame, settings, left_handed):
+    """A detailed-location symbol that names a body site puts the first hand written there
+    (on the side of the head it is written on: :func:`placement.at_named_site`)."""
     named = [_site_name(token) for _, _, tokens in refinements for token in tokens]
     site = next((name for name in named if name in sites), None)
     if site is None or not timelines or timelines[0][0] not in (Articulator.RIGHT_HAND,
@@ -96,8 +98,9 @@ def _refine(timelines, refinements, sites):
         return timelines
     articulator, segments = timelines[0]
     first = segments[0]
-    location = first.location and replace(first.location, site=site, near_site=True,
-                                          target=sites[site].position)
+    location = first.location and at_named_site(first.location, site,
+                                                symbols[first.symbols[0]], frame, sites,
+                                                settings, mirror=left_handed)
     return [(articulator, (replace(first, location=location), *segments[1:])), *timelines[1:]]
 
 
@@ -140,7 +143,7 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
 
     def place(hand):
         return locate(written_point(hand.symbol, frame), frame, sites, settings,
-                      mirror=left_handed)
+                      mirror=left_handed, side=side.value)
 
     def contact_of(attached):
         return _contact(attached, by_side, side, frame, sites, settings)
@@ -159,14 +162,18 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
     step = 1
     end = ordered[-1] if len(ordered) > 1 else None
     # a hand written three or more times: each middle shape is held in a step of its own,
-    # between the movements the temporal prefix puts before and after it
+    # between the movements the temporal prefix puts before and after it; against the head
+    # circle, where it is written (a shape written below the circle is below the chin), in
+    # open space where the hand is (shapes drawn apart only to be legible)
     middles = ordered[1:-1]
     moves_before = hand_rules.between_moves(sign, ordered, [m.index for m in moves])
     for done in range(len(moves) + 1):
         for middle, before in zip(middles, moves_before):
             if before == done:
                 segments.append(Segment(kind="hold", step=step, symbols=(middle.index,),
-                                        hand=configure(middle)))
+                                        hand=configure(middle),
+                                        location=place(middle) if frame.kind == "head"
+                                        else None))
                 step += 1
         if done == len(moves):
             break

@@ -9,7 +9,9 @@ circle, the shoulder line, or (with neither written) neutral signing space.
   outside the circle stays on that side of the head, whatever site it is matched to: below the
   circle its palm is below the chin, beside it on that side of the face, above it above the eyes
   (``clear_of_head_m`` beyond each); drawn around the face, not on it, a hand at a site stands
-  in front of it (a contact still puts the touching point on the contact's site).
+  in front of it (a contact still puts the touching point on the contact's site).  A hand read
+  at its own shoulder, which its arm cannot reach, stands in front of it (``r_shoulder_front``).
+  A detailed-location symbol's site keeps the hand on its written side (:func:`at_named_site`).
 * **Contacts against the head.** A contact star is read where it is written, with two
   exceptions that follow the hand it belongs to (the nearest hand symbol, as the movement rules
   attach it), since hands are written at the position of contact: a star read as the touching
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import replace
 from typing import Mapping, NamedTuple
 
 from slcompile.body.skeleton import load_skeleton
@@ -102,10 +105,13 @@ def written_point(symbol: Symbol, frame: Frame) -> WrittenPoint:
 
 
 def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],
-           settings: ReadingSettings, mirror: bool = False) -> Location:
+           settings: ReadingSettings, mirror: bool = False, side: str | None = None
+           ) -> Location:
     """The Location of a page point in ``frame``: a hand's :func:`written_point` (whose centre
     keeps it on its side of the head circle) or a contact star's centre (a plain pair, read
-    with the contact exceptions of :func:`_contact_site` against a head circle)."""
+    with the contact exceptions of :func:`_contact_site` against a head circle).  ``side``,
+    the hand placed ("right" or "left", the signer's), puts a hand read at its own shoulder
+    in front of it (:data:`OWN_SHOULDER_FRONT`)."""
     dx, dy = point[0] - frame.origin[0], point[1] - frame.origin[1]
     if mirror:
         dx = -dx
@@ -119,6 +125,9 @@ def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],
     site = _nearest_site(page, sites)
     if frame.kind == "head" and not isinstance(point, WrittenPoint) and frame.hands:
         site = _contact_site(site, point, frame, sites)
+    if side is not None and site.name == OWN_SHOULDER[side] and \
+            OWN_SHOULDER_FRONT[side] in sites:
+        site = sites[OWN_SHOULDER_FRONT[side]]
     distance = math.dist(site.page, page) if site.on_page else 0.0
     near = distance <= settings.near_site_units
     target = _shift(site.position, 0.0, 0.0, 0.0 if near else settings.in_front_m)
@@ -131,6 +140,25 @@ def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],
                     near_site=near, distance=round(distance, 2))
 
 
+def at_named_site(location: Location, name: str, symbol: Symbol, frame: Frame,
+                  sites: Mapping[str, Site], settings: ReadingSettings,
+                  mirror: bool = False) -> Location:
+    """``location`` (of hand ``symbol``) moved to the body site ``name`` that a detailed-location
+    symbol names, on the side of the head circle the hand is written on, as :func:`locate`
+    keeps it: written outside the circle it stands in front of the site and clear of the head,
+    and a lower-face site named for a hand written below the circle is under the chin, reached
+    from below (DIRTY, PIG: the prefix names the chin, the hand is drawn under it)."""
+    site = sites[name]
+    target = site.position
+    if frame.kind == "head":
+        sides = _written_sides(symbol.centre, frame, mirror)
+        if "below" in sides and name in FACE_FROM_BELOW and "under_chin" in sites:
+            site = sites["under_chin"]
+        forward = settings.in_front_m if sides else 0.0
+        target = _clear_of_head(_shift(site.position, 0.0, 0.0, forward), sides, settings)
+    return replace(location, site=site.name, near_site=True, target=target)
+
+
 def _nearest_site(page: tuple[float, float], sites: Mapping[str, Site]) -> Site:
     candidates = [s for s in sites.values() if s.on_page and s.name != "neutral"]
     return min(candidates, key=lambda s: math.dist(s.page, page))
@@ -138,6 +166,8 @@ def _nearest_site(page: tuple[float, float], sites: Mapping[str, Site]) -> Site:
 
 OWN_SHOULDER = {"right": "r_shoulder", "left": "l_shoulder"}
 """The shoulder of each hand's own arm, which its hand cannot touch."""
+OWN_SHOULDER_FRONT = {"right": "r_shoulder_front", "left": "l_shoulder_front"}
+"""Where a hand read at its own shoulder stands instead: in front of it (sites.tsv)."""
 FACE_FROM_BELOW = frozenset({"nose", "r_cheek", "l_cheek", "mouth", "chin"})
 """Face sites a hand written below the head circle touches from below (``under_chin``): the
 lower face; not the ears (SECRETARY's pencil behind the ear is written with the hand at the
