@@ -28,10 +28,15 @@ SKELETON = load_skeleton()
 RIGHT_ARM = tuple("r_" + j for j in ARM_JOINTS)
 JOY = ("AS15a01S15a06S21100S21100S34000M518x596S15a01495x529S15a06486x568S21100493x582"
        "S21100491x546S34000482x482")  # its way into its second pose went through the chest
-TOO_FAST = {  # a stroke's Euler-angle way turned the shoulder at 2,600 and 4,500 degrees/s
+TOO_FAST = {  # a stroke's Euler-angle way turned the shoulder at 2,600 and 4,500 degrees/s;
+    # not slowed, the shoulder of BACK turns at 2,600 and that of ISSUES (dev dictionary) at
+    # 1,900 degrees/s (DAYDREAM, here before, now touches with its hand turned and no longer
+    # turns that fast)
     "back": "M538x545S36d00479x521S1f510521x496S26604522x515S30006481x482",
-    "daydream": "M548x518S20310501x459S20314492x466S20500496x447S28909519x454S28911459x452"
-                "S17310529x431S17318453x431S30000482x483",
+    "issues": "AS11010S11018S26726S2df06S2df1eS2fb00S2df06S2df1eS2fb00S2df06S2df1eS2fb00"
+              "M577x533S11010455x506S11018424x506S26726496x510S2fb00547x467S2fb00495x468"
+              "S2fb00440x468S2df06450x477S2df06557x477S2df06504x478S2df1e423x476S2df1e477x477"
+              "S2df1e530x477",
 }
 
 

@@ -4,7 +4,8 @@
 of each arm in one batched call (:mod:`.arms`): holds first, each with the elbow and forearm
 it finds best; then the samples along strokes, keeping the candidate and pronation of the hold
 they start from so the forearm turns smoothly; then the touching samples once more, their wrist
-target moved by what the touching point still misses; the hands that would sink into the torso
+target moved by what the touching point still misses (with the other point, then with the hand
+turned a little, where that still misses); the hands that would sink into the torso
 moved out of it along the body's normal; last the hands that touch the other hand, whose place
 is known only then (there too the holds first, then the strokes with their hold's candidate and
 touching point).  A stroke that changes the handshape is placed by its hold's hand points.
@@ -34,6 +35,7 @@ from slcompile.solve.touch import (
     touch_candidates,
     touch_named,
     touch_other_hand,
+    touch_turned,
 )
 
 SIDES = ("right", "left")
@@ -97,6 +99,9 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[hold], switched = touch_named(body, side, held, targets[hold], hands[hold],
                                                touch.rows(hold), places[hold], normals[hold],
                                                contact[hold], CONTACT_GAP_M)
+        targets[hold], _ = touch_turned(body, side, held, targets[hold], hands[hold],
+                                        touch.rows(hold), places[hold], normals[hold],
+                                        contact[hold], CONTACT_GAP_M)
         anchored = np.maximum(anchors[stroke], 0)
         has = anchors[stroke] >= 0
         # how far the re-solves moved each hold from the target its touching point (as the arm
