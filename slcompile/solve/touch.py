@@ -285,9 +285,9 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
                   hands: np.ndarray, touch: Touch, places: np.ndarray, normals: np.ndarray,
                   contact: np.ndarray, gap: float) -> tuple[np.ndarray, np.ndarray]:
     """The touches of ``solved`` that still miss by more than ``TURNED_TOUCH_M`` solved again
-    with the hand turned by each of ``HAND_TURNS`` (about the body's axes), keeping the turn whose
-    miss, with how far the hand would sink into the torso and ``TURN_COST_M`` per radian
-    turned, is least, where that is less than the touch as it is.  The written orientation
+    with the hand turned by each of ``HAND_TURNS`` (about the body's axes), keeping the turn
+    whose miss, with how far the hand would sink into the torso and ``TURN_COST_M`` per radian
+    the hand is off what is written, is least, where that is less than the touch as it is.  The written orientation
     may be one the arm holds only away from the site (a wrist bent past its limits, an elbow
     bent fully short of its own shoulder or chest); a real signer turns the hand a little to
     touch.  Returns the wrist targets of the rows as last solved, and the turn (n, 3, 3) each
