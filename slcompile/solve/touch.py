@@ -290,10 +290,10 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
     the hand is off what is written, is least, where that is less than the touch as it is.
     The written orientation may be one the arm holds only away from the site (a wrist bent
     past its limits, an elbow bent fully short of its own shoulder or chest); a real signer
-    turns the hand a little to touch.  Returns the wrist targets of the rows as last solved, and the turn (n, 3, 3) each
-    row's hand was asked with (the identity for a row not turned).  The strokes from a turned
-    hold keep their hand as written (turned with it, measured on the dev dictionary, more of
-    them go the wrong way)."""
+    turns the hand a little to touch.  Returns the wrist targets of the rows as last solved,
+    and the turn (n, 3, 3) each row's hand was asked with (the identity for a row not turned).
+    The strokes from a turned hold keep their hand as written (turned with it, measured on the
+    dev dictionary, more of them go the wrong way)."""
     used = targets.copy()
     turns = np.tile(np.eye(3), (len(targets), 1, 1))
     rows = np.flatnonzero(contact)
