@@ -262,6 +262,17 @@ def test_location_beside_the_head():
     assert report["location"].failures[0].animation == "right"
 
 
+
+def test_location_against_the_nearest_of_two_heads():
+    # a row of two faces (a compound): the hand written left of the second face is left of
+    # the head, although it is right of the first one on the page
+    sign = "M640x540S2ff00382x483S2ff00582x483S14c10540x490"
+    left = rest("left", sign, [seg(0.0, 1.0, "hold", [2], {"left": [2]})])
+    right = rest("right", sign, [seg(0.0, 1.0, "hold", [2], {"right": [2]})])
+    report = judge(glb(left, right))
+    assert result(report, "location") == (2, 1)
+    assert report["location"].failures[0].animation == "right"
+
 # --- movement ------------------------------------------------------------------------------------
 
 def test_movement_without_motion_fails():

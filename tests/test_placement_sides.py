@@ -81,3 +81,15 @@ def test_the_new_sites_are_not_read_from_the_page():
     sites = load_sites()
     for name in ("r_shoulder_front", "l_shoulder_front"):
         assert not sites[name].on_page
+
+
+def test_each_hand_is_read_against_the_nearest_head_circle():
+    """A compound written as a row of two faces, a hand below each: both hands are read at
+    the same place below the chin of their own face, the one under the second face too (it
+    is far right of the first circle on the page: against it, beside the shoulder)."""
+    fsw = "M640x560S2ff00382x483S2ff00582x483S15a28388x530S15a20588x530"
+    first = held(timeline(fsw, LEFT), 2).location
+    second = held(timeline(fsw, RIGHT), 3).location
+    chin, _ = _head_points()
+    assert second.site == first.site and second.page_offset == first.page_offset
+    assert second.target[1] <= chin[1] - load_reading_settings().clear_of_head_m

@@ -52,6 +52,9 @@ class Frame(NamedTuple):
     """Top and bottom page y of the head circle (head frames only)."""
     hands: tuple[Symbol, ...] = ()
     """The hand symbols written (head frames only): a contact star is the nearest one's."""
+    heads: tuple[Symbol, ...] = ()
+    """Every head circle written (head frames only): a sign written as a sequence of faces
+    reads each hand and star against the nearest (:func:`near_head`)."""
 
 
 class WrittenPoint(NamedTuple):
@@ -64,12 +67,9 @@ class WrittenPoint(NamedTuple):
 
 
 def reference_frame(symbols: tuple[Symbol, ...], settings: ReadingSettings) -> Frame:
-    heads = [s for s in symbols if s.kind == "head" and _is_head_circle(s)]
+    heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
     if heads:
-        head = heads[0]
-        return Frame("head", head.centre, (0.0, 0.0), (head.x, head.x + head.size[0]),
-                     (head.y, head.y + head.size[1]),
-                     tuple(s for s in symbols if s.kind == "hand"))
+        return _head_frame(heads[0], tuple(s for s in symbols if s.kind == "hand"), heads)
     trunk = [s for s in symbols if s.kind == "trunk"]
     if trunk:
         return Frame("trunk", trunk[0].centre, (0.0, settings.shoulders_page_y))
@@ -78,6 +78,22 @@ def reference_frame(symbols: tuple[Symbol, ...], settings: ReadingSettings) -> F
     ys = [s.centre[1] for s in hands]
     centre = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2) if hands else (500.0, 500.0)
     return Frame("neutral", centre, (0.0, 0.0))
+
+
+def _head_frame(head: Symbol, hands: tuple[Symbol, ...], heads: tuple[Symbol, ...]) -> Frame:
+    return Frame("head", head.centre, (0.0, 0.0), (head.x, head.x + head.size[0]),
+                 (head.y, head.y + head.size[1]), hands, heads)
+
+
+def near_head(frame: Frame, point: tuple[float, float]) -> Frame:
+    """The frame of the head circle nearest a page point (centre to centre; ties: the first
+    written), for a sign that draws more than one: a compound written as a row of faces, each
+    with its hands (ATHEROSCLEROSIS), or a face drawn again below itself as it changes
+    (SURPRISE, UNCERTAIN); the frame itself otherwise."""
+    if len(frame.heads) < 2:
+        return frame
+    head = min(frame.heads, key=lambda h: math.dist(h.centre, point))
+    return frame if head.centre == frame.origin else _head_frame(head, frame.hands, frame.heads)
 
 
 def _is_head_circle(symbol: Symbol) -> bool:
@@ -96,6 +112,7 @@ def written_point(symbol: Symbol, frame: Frame) -> WrittenPoint:
     centre_x, centre_y = symbol.centre
     if frame.kind != "head":
         return WrittenPoint(centre_x, centre_y, symbol.centre)
+    frame = near_head(frame, symbol.centre)
     width, height = symbol.size
     nearest_x = min(max(frame.origin[0], symbol.x), symbol.x + width)
     nearest_y = min(max(frame.origin[1], symbol.y), symbol.y + height)
@@ -112,6 +129,8 @@ def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],
     with the contact exceptions of :func:`_contact_site` against a head circle).  ``side``,
     the hand placed ("right" or "left", the signer's), puts a hand read at its own shoulder
     in front of it (:data:`OWN_SHOULDER_FRONT`)."""
+    if frame.kind == "head":
+        frame = near_head(frame, point.centre if isinstance(point, WrittenPoint) else point)
     dx, dy = point[0] - frame.origin[0], point[1] - frame.origin[1]
     if mirror:
         dx = -dx
@@ -151,7 +170,7 @@ def at_named_site(location: Location, name: str, symbol: Symbol, frame: Frame,
     site = sites[name]
     target = site.position
     if frame.kind == "head":
-        sides = _written_sides(symbol.centre, frame, mirror)
+        sides = _written_sides(symbol.centre, near_head(frame, symbol.centre), mirror)
         if "below" in sides and name in FACE_FROM_BELOW and "under_chin" in sites:
             site = sites["under_chin"]
         forward = settings.in_front_m if sides else 0.0
@@ -182,6 +201,7 @@ def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
     as a face site.  The hand is the nearest hand symbol (ties: the first written)."""
     hand = min(frame.hands, key=lambda h: math.dist(h.centre, star))
     side = "right" if hand.rotation < 8 else "left"  # page sides, as the star is read
+    frame = near_head(frame, hand.centre)
     written = written_point(hand, frame)
     if site.name == OWN_SHOULDER[side]:
         site = _nearest_site((written.x - frame.origin[0], written.y - frame.origin[1]), sites)

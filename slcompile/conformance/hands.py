@@ -205,16 +205,20 @@ def rule_handshape(view: SignView, result: RuleResult) -> None:
 def rule_location(view: SignView, result: RuleResult) -> None:
     """Rule 4: a hand written beside, above or below the head circle (S2ff) is on that side of
     the head: left of it on the page -> avatar +X of skullbase; right -> -X; above -> above
-    skullbase; below the circle -> below the chin (``chin_bottom``, else skullbase y - 0.1)."""
-    head = next((s for s in view.symbols if s.base == HEAD_CIRCLE), None)
+    skullbase; below the circle -> below the chin (``chin_bottom``, else skullbase y - 0.1).
+    A sign that draws the head more than once (a compound written as a row of faces, a face
+    drawn again as it changes) has each hand judged against the circle nearest it (centre to
+    centre; ties: the first written)."""
+    heads = [s for s in view.symbols if s.base == HEAD_CIRCLE]
     skull = view.body.spine.get("skullbase")
-    if head is None or skull is None:
+    if not heads or skull is None:
         return
-    hx, hy = head.x, head.y
-    hw, hh = head.size
 
     def directions(symbol: Symbol) -> list[str]:
         cx, cy = symbol.centre
+        head = min(heads, key=lambda h: math.dist(h.centre, symbol.centre))
+        hx, hy = head.x, head.y
+        hw, hh = head.size
         out = []
         if cx < hx:
             out.append("+X")
