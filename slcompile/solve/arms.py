@@ -13,10 +13,15 @@ module docstring) with two simplifications that make it closed-form per candidat
   pronation only through the forearm's small offset from its long axis), and pronation is then
   clipped to the elbow's range.
 * **Swivel candidates.**  Instead of a grid over pronation, a few elbow swivels around the
-  natural one (``SWIVELS``) are tried, each with the two pronations that turn the hand the
-  same way (the short way and half a turn further, clipped to the range); the candidate kept
-  minimises wrist clamping + ``SHOULDER_CLAMP_COST`` x shoulder clamping + ``SWIVEL_COST`` x
-  the swivel's offset (radians), as in the single solver.
+  natural one (every ``COARSE``-th of ``SWIVELS``, 22.5 degrees apart) are tried, each with
+  the two pronations that turn the hand the same way (the short way and half a turn
+  further, clipped to the range); the candidate kept minimises the hand's error after the
+  wrist's limits (the larger of its finger and palm errors plus ``LESSER_AXIS_WEIGHT`` x the
+  smaller) + ``SHOULDER_CLAMP_COST`` x shoulder clamping + ``SWIVEL_COST`` x the swivel's
+  offset (radians).  A row still ``FAR_FROM_ASKED`` (the pronation it needs is out of the
+  elbow's range, say) then tries the other ``TWISTS`` (the forearm turned 60 degrees less
+  or more, the wrist taking another share) at the coarse swivels next to its best, and the
+  swivels between the coarse ones around the best; it keeps whichever scores lowest.
 
 Far targets: the acromioclavicular joint turns the clavicle toward a target beyond ``COMFORT``
 of the arm's reach (step 1 of the single solver); the spine is left to the torso's own
@@ -50,8 +55,24 @@ from slcompile.solve.arm import (
 )
 from slcompile.solve.kinematics import ancestors, q_wxyz_from_matrix
 
-SWIVELS = tuple(np.radians([-90.0, -67.5, -45.0, -22.5, 0.0, 22.5, 45.0, 67.5, 90.0]))
+SWIVELS = tuple(np.radians(np.arange(-90.0, 90.1, 7.5)))
 """Elbow swivel offsets (radians) tried around the natural swivel."""
+TWISTS = tuple(np.radians([0.0, 180.0, 60.0, -60.0]))
+"""Pronation branches (radians): offsets from the forearm turn that carries all of the hand's
+twist (0: the short way, 180: the long way round).  Where that turn is beyond the elbow's range
+and clipped, a forearm turned less (the wrist's box then taking another share of the error)
+can leave the hand nearer to what is asked: the +-60 degree branches try that."""
+COARSE = 3
+"""A free row tries every ``COARSE``-th swivel first (22.5 degrees apart)."""
+FAR_FROM_ASKED = np.radians(35.0)
+"""A free row whose best first candidate scores above this (about the degrees its hand is off)
+tries the other twist branches at the coarse swivels next to its best, then the swivels
+between those around the best (measured on 1,500 dev signs: 30 gains one palm for more
+searching, 45 loses three movements)."""
+LESSER_AXIS_WEIGHT = 0.5
+"""Weight of the smaller of the finger and palm errors in a candidate's score (the larger
+counts fully): measured on the dev dictionary, 0 loses finger directions, 1 (the sum) loses
+finger directions for palms, 0.5 gains both."""
 ARM_JOINTS = ("acromioclavicular", "shoulder", "elbow", "wrist")
 
 
@@ -69,7 +90,8 @@ class ArmBatch:
     """Each row's forearm pronation (radians)."""
     swivel: np.ndarray
     """Each row's candidate: ``i % len(SWIVELS)`` indexes ``SWIVELS``, ``i // len(SWIVELS)``
-    the pronation branch (the forearm turned the short or the long way)."""
+    the pronation branch (``TWISTS``: the forearm turned the short or the long way, or 60
+    degrees less or more)."""
 
 
 def hand_orientations(skeleton: Skeleton, side: str, palm: np.ndarray, finger: np.ndarray
@@ -227,91 +249,193 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     side_q = np.cross(t_hat, q)
     sense = -out
-    flex_lo, flex_hi = _range(skeleton, elbow, "x", (-146.0, 0.0))
-    pro_lo, pro_hi = _range(skeleton, elbow, "y", (-90.0, 90.0))
+    geometry = _Geometry(
+        a0=a0, f0=f0, distance=distance, t_hat=t_hat, q=q, side_q=side_q, sense=sense,
+        to_hand=parent_t @ hands, flexion=_range(skeleton, elbow, "x", (-146.0, 0.0)),
+        pronation=_range(skeleton, elbow, "y", (-90.0, 90.0)),
+        near=None if pronation is None else np.asarray(pronation, float))
 
-    # candidates (swivel, pronation branch): all of them for a free row, its own for a fixed
-    k = 2 * len(SWIVELS)
+    # a fixed row has its own candidate; a free row tries every swivel with the two twist
+    # branches that carry all of the hand's twist, and the other branches only where those
+    # leave the hand far from what is asked
     fixed = np.zeros(rows, bool) if swivel is None else np.asarray(swivel) >= 0
-    free_rows = np.flatnonzero(~fixed)
-    row_of = np.concatenate([np.tile(free_rows, k), np.flatnonzero(fixed)])
-    candidate = np.concatenate([np.repeat(np.arange(k), len(free_rows)),
-                                np.asarray(swivel)[fixed] if swivel is not None else []]
-                               ).astype(int)
-    turn = np.tile(np.asarray(SWIVELS), 2)[candidate]
-    branch = np.where(candidate >= len(SWIVELS), np.pi, 0.0)
-    t_hat_k, q_k, side_k, d_k = t_hat[row_of], q[row_of], side_q[row_of], distance[row_of]
-    angle = sense * turn
-    elbow_side = np.cos(angle)[:, None] * q_k + np.sin(angle)[:, None] * side_k
-    target_frame = np.stack([t_hat_k, np.cross(elbow_side, t_hat_k), elbow_side], axis=-1)
-    to_hand = (np.transpose(parent, (0, 2, 1)) @ hands)[row_of]
-    psi = np.zeros(len(turn))
-    near = None if pronation is None else np.asarray(pronation, float)[row_of]
-    # the first round starts from no pronation, where a free row's candidates of the two
-    # branches are the same arm: it is worked out for the first branch and shared
-    half, fixed_count = len(SWIVELS) * len(free_rows), int(fixed.sum())
-    once = np.concatenate([np.arange(half), 2 * half + np.arange(fixed_count)])
-    spread = np.concatenate([np.arange(half), np.arange(half), half + np.arange(fixed_count)])
-    for round_ in range(2):
-        subset = once if round_ == 0 else slice(None)
-        used = psi
-        theta, p = _flexion(a0, f0, d_k[subset], psi[subset], flex_lo, flex_hi)
-        r_shoulder = _shoulder(target_frame[subset], p)
-        m = _rot_x(-theta) @ np.transpose(r_shoulder, (0, 2, 1)) @ to_hand[subset]
-        if round_ == 0:
-            m = m[spread]
-        raw = _wrap(np.arctan2(m[:, 0, 2], m[:, 2, 2]) + branch)
-        if near is not None:
-            raw = np.where(np.isnan(near), raw, near + _wrap(raw - np.nan_to_num(near)))
-        psi = np.clip(raw, pro_lo, pro_hi)
-    # the arm once more for the pronation found (where the last round did not change it, the
-    # last round's arm is that arm)
-    changed = np.flatnonzero(psi != used)
-    theta[changed], p = _flexion(a0, f0, d_k[changed], psi[changed], flex_lo, flex_hi)
-    r_shoulder[changed] = _shoulder(target_frame[changed], p)
-    r_wrist = _rot_y(-psi) @ _rot_x(-theta) @ np.transpose(r_shoulder, (0, 2, 1)) @ to_hand
-    q_sh, q_wr = q_wxyz_from_matrix(r_shoulder), q_wxyz_from_matrix(r_wrist)
-    free_count = k * len(free_rows)
-    if free_count:
-        planned, _ = apply_limits({shoulder: q_sh[:free_count], wrist: q_wr[:free_count]},
-                                  skeleton)
-        score = (_angle(q_wr[:free_count], planned[wrist])
-                 + SHOULDER_CLAMP_COST * _angle(q_sh[:free_count], planned[shoulder])
-                 + SWIVEL_COST * np.abs(turn[:free_count])).reshape(k, len(free_rows))
-    # the chosen candidate row (into the candidate arrays) of every row
-    pick = np.empty(rows, int)
-    best = np.empty(rows, int)
-    if len(free_rows):
-        winner = np.argmin(score, axis=0)
-        pick[free_rows] = winner * len(free_rows) + np.arange(len(free_rows))
-        best[free_rows] = winner
-    pick[fixed] = free_count + np.arange(int(fixed.sum()))
-    best[fixed] = candidate[free_count:]
-    half_psi, half_theta = psi[pick] / 2, theta[pick] / 2
+    free_rows, fixed_rows = np.flatnonzero(~fixed), np.flatnonzero(fixed)
+    fixed_arm = _arms(geometry, fixed_rows,
+                      np.asarray(swivel)[fixed_rows].astype(int) if len(fixed_rows) else
+                      np.zeros(0, int))
+    coarse = np.arange(0, len(SWIVELS), COARSE)
+    first = np.concatenate([coarse, len(SWIVELS) + coarse])
+    score, arm = _scored(geometry, free_rows, first, skeleton, side)
+    best = np.argmin(score, axis=0)
+    lowest = score[best, np.arange(len(free_rows))]
+    chosen = {key: value.reshape((len(first), len(free_rows)) + value.shape[1:])[
+        best, np.arange(len(free_rows))] for key, value in arm.items()}
+    chosen["candidate"] = first[best]
+    far = np.flatnonzero(lowest > FAR_FROM_ASKED)
+    if len(far):
+        # the other twists at the coarse swivels, then the swivels between around the best
+        # the other twists at the coarse swivels next to the best, then the swivels between
+        # the coarse ones around the best (keeping its twist)
+        twists = np.arange(2, len(TWISTS)) * len(SWIVELS)
+        index = chosen["candidate"][far] % len(SWIVELS)
+        around = np.clip(index[:, None] + COARSE * np.arange(-1, 2), 0, len(SWIVELS) - 1)
+        more = (twists[None, :, None] + around[:, None, :]).reshape(len(far), -1)
+        if more.shape[1]:
+            _improve(chosen, lowest, far, more, geometry, free_rows, skeleton, side)
+        at = chosen["candidate"][far]
+        index, twist = at % len(SWIVELS), at - at % len(SWIVELS)
+        steps = np.array([step for step in range(1 - COARSE, COARSE) if step])
+        between = np.clip(index[:, None] + steps, 0, len(SWIVELS) - 1)
+        _improve(chosen, lowest, far, twist[:, None] + between, geometry, free_rows, skeleton,
+                 side)
+
+    psi, theta = np.empty(rows), np.empty(rows)
+    psi[free_rows], theta[free_rows] = chosen["psi"], chosen["theta"]
+    psi[fixed_rows], theta[fixed_rows] = fixed_arm["psi"], fixed_arm["theta"]
+    half_psi, half_theta = psi / 2, theta / 2
     # Rx(theta) @ Ry(psi) as a quaternion: (cos, sin, 0, 0) * (cos, 0, sin, 0)
     q_elbow = np.stack([np.cos(half_theta) * np.cos(half_psi),
                         np.sin(half_theta) * np.cos(half_psi),
                         np.cos(half_theta) * np.sin(half_psi),
                         np.sin(half_theta) * np.sin(half_psi)], axis=-1)
-    requested = {ac: base[ac], shoulder: q_sh[pick], elbow: q_elbow, wrist: q_wr[pick]}
+    requested = {ac: base[ac], shoulder: np.empty((rows, 4)), elbow: q_elbow,
+                 wrist: np.empty((rows, 4))}
+    for joint, key in ((shoulder, "q_sh"), (wrist, "q_wr")):
+        requested[joint][free_rows] = chosen[key]
+        requested[joint][fixed_rows] = fixed_arm[key]
     # a free row's shoulder and wrist went through the limits when its candidate was scored
-    fixed_rows = np.flatnonzero(fixed)
     limited, _ = apply_limits({ac: base[ac], elbow: q_elbow,
-                               shoulder: requested[shoulder][fixed_rows],
-                               wrist: requested[wrist][fixed_rows]}, skeleton)
-    for joint in (shoulder, wrist):
+                               shoulder: fixed_arm["q_sh"], wrist: fixed_arm["q_wr"]},
+                              skeleton)
+    for joint, key in ((shoulder, "limited_sh"), (wrist, "limited_wr")):
         done = np.empty((rows, 4))
         done[fixed_rows] = limited[joint]
-        if len(free_rows):
-            done[free_rows] = planned[joint][pick[free_rows]]
+        done[free_rows] = chosen[key]
         limited[joint] = done
     limited = {joint: limited[joint] for joint in requested}
     clamped = sum(_changed(requested[n], limited[n]).astype(int) for n in requested)
+    candidate = np.empty(rows, int)
+    candidate[free_rows] = chosen["candidate"]
+    candidate[fixed_rows] = np.asarray(swivel)[fixed_rows] if len(fixed_rows) else []
     posed = {**base, **limited}
     positions, orientations = chain_pose(skeleton, wrist, posed, rows)
     return ArmBatch(rotations=limited, clamped=np.asarray(clamped),
-                    wrist=positions[wrist], hand=orientations[wrist], pronation=psi[pick],
-                    swivel=best)
+                    wrist=positions[wrist], hand=orientations[wrist], pronation=psi,
+                    swivel=candidate)
+
+
+def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarray,
+             candidates: np.ndarray, geometry: "_Geometry", free_rows: np.ndarray,
+             skeleton: Skeleton, side: str) -> None:
+    """Try ``candidates[j]`` (one row of candidates per entry ``which[j]`` of the free rows)
+    and keep, in ``chosen`` and ``lowest``, those that score lower."""
+    count = candidates.shape[1]
+    score, arm = _scored(geometry, np.tile(free_rows[which], count), candidates.T.ravel(),
+                         skeleton, side, paired=True)
+    score = score.reshape(count, len(which))
+    better = np.argmin(score, axis=0)
+    picked = better * len(which) + np.arange(len(which))
+    won = score[better, np.arange(len(which))] < lowest[which]
+    for key, value in arm.items():
+        chosen[key][which[won]] = value[picked[won]]
+    chosen["candidate"][which[won]] = candidates.T.ravel()[picked[won]]
+    lowest[which[won]] = score[better, np.arange(len(which))][won]
+
+
+@dataclass(frozen=True, eq=False)
+class _Geometry:
+    """Per row of a batch: what the candidates of its arm are built from (the upper arm's
+    and forearm's rest vectors, the shoulder->target distance and direction, the natural
+    elbow side and the one across it, in the clavicle's frame; the hand asked for in that
+    frame; the elbow's flexion and pronation ranges and the pronations to stay near)."""
+
+    a0: np.ndarray
+    f0: np.ndarray
+    distance: np.ndarray
+    t_hat: np.ndarray
+    q: np.ndarray
+    side_q: np.ndarray
+    sense: float
+    to_hand: np.ndarray
+    flexion: tuple[float, float]
+    pronation: tuple[float, float]
+    near: np.ndarray | None
+
+
+def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np.ndarray]:
+    """The arm of each (row, candidate) pair: pronation ``psi`` and flexion ``theta``, and
+    the shoulder and wrist rotations ``q_sh``, ``q_wr`` before the limits.  Flexion and
+    pronation by two rounds of fixed-point iteration from no pronation (where every twist
+    branch of a row and swivel is the same arm, worked out once)."""
+    swivels, twists = np.asarray(SWIVELS), np.asarray(TWISTS)
+    turn, branch = swivels[candidate % len(SWIVELS)], twists[candidate // len(SWIVELS)]
+    angle = g.sense * turn
+    elbow_side = np.cos(angle)[:, None] * g.q[rows] + np.sin(angle)[:, None] * g.side_q[rows]
+    t_hat = g.t_hat[rows]
+    target_frame = np.stack([t_hat, np.cross(elbow_side, t_hat), elbow_side], axis=-1)
+    to_hand, distance = g.to_hand[rows], g.distance[rows]
+    near = None if g.near is None else g.near[rows]
+    flex_lo, flex_hi = g.flexion
+
+    def turned(theta, r_shoulder, hand_z):
+        # the z column of Rx(-theta) R_shoulder^T to_hand is all the pronation needs
+        m = np.einsum("nji,nj->ni", r_shoulder, hand_z)
+        raw = _wrap(np.arctan2(m[:, 0], np.cos(theta) * m[:, 2] - np.sin(theta) * m[:, 1])
+                    + branch)
+        if near is not None:
+            raw = np.where(np.isnan(near), raw, near + _wrap(raw - np.nan_to_num(near)))
+        return np.clip(raw, *g.pronation)
+
+    _, once, spread = np.unique(rows * len(SWIVELS) + candidate % len(SWIVELS),
+                                return_index=True, return_inverse=True)
+    theta, p = _flexion(g.a0, g.f0, distance[once], np.zeros(len(once)), flex_lo, flex_hi)
+    r_shoulder = _shoulder(target_frame[once], p)
+    spread = spread.reshape(-1)
+    psi = turned(theta[spread], r_shoulder[spread], to_hand[:, :, 2])
+    theta, p = _flexion(g.a0, g.f0, distance, psi, flex_lo, flex_hi)
+    r_shoulder = _shoulder(target_frame, p)
+    used, psi = psi, turned(theta, r_shoulder, to_hand[:, :, 2])
+    # the arm once more for the pronation found (where it did not change, it is that arm)
+    changed = np.flatnonzero(psi != used)
+    theta[changed], p = _flexion(g.a0, g.f0, distance[changed], psi[changed], flex_lo, flex_hi)
+    r_shoulder[changed] = _shoulder(target_frame[changed], p)
+    r_wrist = _rot_y(-psi) @ _rot_x(-theta) @ np.transpose(r_shoulder, (0, 2, 1)) @ to_hand
+    return {"psi": psi, "theta": theta, "q_sh": q_wxyz_from_matrix(r_shoulder),
+            "q_wr": q_wxyz_from_matrix(r_wrist), "turn": turn, "r_wrist": r_wrist}
+
+
+def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, skeleton: Skeleton,
+            side: str, paired: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Every candidate of ``candidates`` for every row of ``rows`` (candidate-major; or, when
+    ``paired``, candidate i for row i only): the score (len(candidates), len(rows); flat
+    when paired) and the arms, with their limited shoulder and wrist (``limited_sh``,
+    ``limited_wr``)."""
+    every = candidates if paired else np.repeat(candidates, len(rows))
+    if not len(every):
+        empty = {key: np.zeros((0, 4)) for key in ("q_sh", "q_wr", "limited_sh", "limited_wr")}
+        return np.zeros((len(candidates), 0)), {"psi": np.zeros(0), "theta": np.zeros(0),
+                                                **empty}
+    arm = _arms(g, rows if paired else np.tile(rows, len(candidates)), every)
+    prefix = _side_prefix(side)
+    planned, _ = apply_limits({prefix + "shoulder": arm["q_sh"], prefix + "wrist": arm["q_wr"]},
+                              skeleton)
+    arm["limited_sh"], arm["limited_wr"] = planned[prefix + "shoulder"], planned[prefix + "wrist"]
+    score = (_axes_error(arm.pop("r_wrist"), arm["limited_wr"], hand_axes(skeleton, side))
+             + SHOULDER_CLAMP_COST * _angle(arm["q_sh"], arm["limited_sh"])
+             + SWIVEL_COST * np.abs(arm.pop("turn")))
+    return (score if paired else score.reshape(len(candidates), len(rows))), arm
+
+
+def _axes_error(wanted: np.ndarray, reached: np.ndarray, axes: tuple[np.ndarray, np.ndarray]
+                ) -> np.ndarray:
+    """Per row, how far the wrist rotation ``reached`` (N, 4) turns the hand's finger
+    direction and palm normal (``axes``, rest) off where the rotation ``wanted`` (N, 3, 3)
+    puts them (radians): the larger angle plus ``LESSER_AXIS_WEIGHT`` times the smaller, as
+    a viewer reads a clamped wrist (a turn about the finger moves the palm only)."""
+    w, r = wanted, matrix_from_quaternion(reached)
+    finger, palm = (np.arccos(np.clip(np.einsum("ni,ni->n", w @ axis, r @ axis), -1.0, 1.0))
+                    for axis in axes)
+    return np.maximum(finger, palm) + LESSER_AXIS_WEIGHT * np.minimum(finger, palm)
 
 
 def _shoulder(target_frame: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -151,6 +151,10 @@ def _per_site(names: list[str | None], value) -> np.ndarray:
 
 
 LEEWAY_M = 0.08
+TORSO_ROUNDS = 3
+"""Passes of pushing sinking hands out of the torso: a re-solved arm can turn the hand back
+into it (measured on the 129 dev signs whose torso check changed with the arm solver's wider
+search: 59 in the torso after one pass, 35 after two, 28 after three)."""
 
 
 LEEWAY_COST = 3.0
@@ -213,21 +217,24 @@ def _turn_error(reached: np.ndarray, wanted: np.ndarray) -> np.ndarray:
 def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: np.ndarray,
                        hands: np.ndarray, batch: list[np.ndarray]) -> None:
     """Re-solve the rows whose hand would sink into the torso, with the wrist moved out of it
-    along the body's normal (the hand then rests against the body, as a real one would)."""
+    along the body's normal (the hand then rests against the body, as a real one would);
+    ``TORSO_ROUNDS`` times, as a re-solved arm can turn the hand into the torso again."""
     table, which = hand_point_table(body, side, rows)
     offsets = table[which][:, [POINT_NAMES.index(n) for n in TORSO_POINTS]]
-    points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
-    depth = body.torso_exit(points)
-    push = depth.max(axis=-1)
-    sinking = push > 0
-    if not sinking.any():
-        return
-    deepest = points[np.arange(len(points)), depth.argmax(axis=-1)][sinking]
-    out = body.torso_normal(deepest)
-    # out along the body's surface normal, far enough that the forward depth is covered
-    moved = targets[sinking] + out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
-    again = solve_arms(body.skeleton, side, moved, hands[sinking])
-    prefix = "r_" if side == "right" else "l_"
-    batch[0][sinking] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
-    batch[1][sinking] += again.clamped
-    batch[2][sinking], batch[3][sinking] = again.wrist, again.hand
+    targets = targets.copy()
+    for _ in range(TORSO_ROUNDS):
+        points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
+        depth = body.torso_exit(points)
+        push = depth.max(axis=-1)
+        sinking = push > 0
+        if not sinking.any():
+            return
+        deepest = points[np.arange(len(points)), depth.argmax(axis=-1)][sinking]
+        out = body.torso_normal(deepest)
+        # out along the body's surface normal, far enough that the forward depth is covered
+        targets[sinking] += out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
+        again = solve_arms(body.skeleton, side, targets[sinking], hands[sinking])
+        prefix = "r_" if side == "right" else "l_"
+        batch[0][sinking] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
+        batch[1][sinking] += again.clamped
+        batch[2][sinking], batch[3][sinking] = again.wrist, again.hand
