@@ -273,7 +273,6 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     chosen["candidate"] = first[best]
     far = np.flatnonzero(lowest > FAR_FROM_ASKED)
     if len(far):
-        # the other twists at the coarse swivels, then the swivels between around the best
         # the other twists at the coarse swivels next to the best, then the swivels between
         # the coarse ones around the best (keeping its twist)
         twists = np.arange(2, len(TWISTS)) * len(SWIVELS)
