@@ -2,12 +2,13 @@
 
 :func:`solve_samples` takes the samples of many signs (:mod:`.samples`) and solves all samples
 of each arm in one batched call (:mod:`.arms`): holds first, each with the elbow and forearm
-it finds best; then the samples along strokes, keeping the candidate and pronation of the hold
-they start from so the forearm turns smoothly; then the touching samples once more, their wrist
-target moved by what the touching point still misses; the hands that would sink into the torso
-moved out of it along the body's normal; last the hands that touch the other hand, whose place
-is known only then (there too the holds first, then the strokes with their hold's candidate and
-touching point).  A stroke that changes the handshape is placed by its hold's hand points.
+it finds best; then the touching samples once more, their wrist target moved by what the
+touching point still misses; then the samples along strokes, keeping the candidate and pronation
+of the hold they start from so the forearm turns smoothly, and going on from where the hold was
+solved, the hand's centre along the path (:mod:`.stroke_path`); the hands that would sink into
+the torso moved out of it along the body's normal; last the hands that touch the other hand,
+whose place is known only then (there too the holds first, then the strokes with their hold's
+candidate and touching point).  A stroke that changes the handshape is placed by its hold's hand points.
 Touching (which point, skin on skin, the re-solves) is :mod:`.touch`'s.  Joint limits are
 applied inside the arm solver only.
 """
@@ -22,6 +23,13 @@ from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientation
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.samples import Sample
+from slcompile.solve.stroke_path import (
+    chained_runs,
+    follow_again,
+    steadier_runs,
+    stroke_chain,
+    stroke_hand_point,
+)
 from slcompile.solve.touch import (
     CONTACT_GAP_M,
     POINT_NAMES,
@@ -37,6 +45,7 @@ from slcompile.solve.touch import (
 )
 
 SIDES = ("right", "left")
+TORSO_ROUNDS = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,6 +122,20 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[stroke] = shift[stroke] + np.where(has[:, None], moved[anchored], 0.0) + aim(
             stroke_points(touch.candidates, stroke, anchors, rows), touching[stroke],
             hands[stroke], places[stroke], normals[stroke], contact[stroke], CONTACT_GAP_M)
+        # strokes from a hold on the body go on from where the hold was solved, each sample
+        # from the one before: a travelling stroke's hand centre along its path, a turn in
+        # place about the point the hand is placed by
+        pivots = np.zeros_like(targets)
+        pivots[stroke] = stroke_points(touch.candidates, stroke, anchors, rows)[
+            np.arange(int(stroke.sum())), touching[stroke]]
+        travels = np.array([r.travels for r in rows])
+        pivots[travels] = stroke_hand_point(body, side)
+        chained = chained_runs(anchors, stroke, ~other & ~other[np.maximum(anchors, 0)])
+        reached_wrist, reached_hand = np.zeros_like(targets), np.zeros_like(hands)
+        reached_wrist[hold], reached_hand[hold] = held.wrist, held.hand
+        plain = targets.copy()
+        followed, targets[chained], wanted = stroke_chain(
+            hands, places, pivots, travels, anchors, chained, reached_wrist, reached_hand)
         swivel = np.full(len(rows), -1)
         swivel[hold] = held.swivel
         pronation = np.full(len(rows), np.nan)
@@ -120,6 +143,13 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         along = ArmRows.of(solve_arms(body.skeleton, side, targets[stroke], hands[stroke],
                                    swivel=np.where(has, swivel[anchored], -1),
                                    pronation=np.where(has, pronation[anchored], np.nan)), side)
+        follow_again(body, side, along, np.flatnonzero(chained[stroke]), targets[followed],
+                     hands[followed], pivots[followed], wanted,
+                     swivel[anchors[followed]], pronation[anchors[followed]])
+        arms = np.zeros((len(rows), 4, 4))
+        arms[hold] = held.arm
+        steadier_runs(body, side, rows, along, arms, stroke, chained, anchors, plain, hands,
+                      swivel[anchors[followed]], pronation[anchors[followed]])
         batch = [np.zeros((len(rows), 4, 4)), np.zeros(len(rows), int),
                  np.zeros((len(rows), 3)), np.zeros((len(rows), 3, 3))]
         for part, (at_hold, at_stroke) in enumerate(zip(held.parts(), along.parts())):
@@ -213,21 +243,24 @@ def _turn_error(reached: np.ndarray, wanted: np.ndarray) -> np.ndarray:
 def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: np.ndarray,
                        hands: np.ndarray, batch: list[np.ndarray]) -> None:
     """Re-solve the rows whose hand would sink into the torso, with the wrist moved out of it
-    along the body's normal (the hand then rests against the body, as a real one would)."""
+    along the body's normal (the hand then rests against the body, as a real one would),
+    up to ``TORSO_ROUNDS`` times: a re-solve may turn the hand and sink another of its points."""
     table, which = hand_point_table(body, side, rows)
     offsets = table[which][:, [POINT_NAMES.index(n) for n in TORSO_POINTS]]
-    points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
-    depth = body.torso_exit(points)
-    push = depth.max(axis=-1)
-    sinking = push > 0
-    if not sinking.any():
-        return
-    deepest = points[np.arange(len(points)), depth.argmax(axis=-1)][sinking]
-    out = body.torso_normal(deepest)
-    # out along the body's surface normal, far enough that the forward depth is covered
-    moved = targets[sinking] + out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
-    again = solve_arms(body.skeleton, side, moved, hands[sinking])
-    prefix = "r_" if side == "right" else "l_"
-    batch[0][sinking] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
-    batch[1][sinking] += again.clamped
-    batch[2][sinking], batch[3][sinking] = again.wrist, again.hand
+    moved = targets.copy()
+    for _ in range(TORSO_ROUNDS):
+        points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
+        depth = body.torso_exit(points)
+        push = depth.max(axis=-1)
+        sinking = push > 0
+        if not sinking.any():
+            return
+        deepest = points[np.arange(len(points)), depth.argmax(axis=-1)][sinking]
+        out = body.torso_normal(deepest)
+        # out along the body's surface normal, far enough that the forward depth is covered
+        moved[sinking] += out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
+        again = solve_arms(body.skeleton, side, moved[sinking], hands[sinking])
+        prefix = "r_" if side == "right" else "l_"
+        batch[0][sinking] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
+        batch[1][sinking] += again.clamped
+        batch[2][sinking], batch[3][sinking] = again.wrist, again.hand

@@ -8,6 +8,7 @@ direction, an extra turn) and shaped (handshape, curl).  Alternating strokes of 
 offset by half a pass.  A run of strokes goes on from where the hold before it put the hand
 (its point, and as a touch when it touched: :func:`stroke_start`), and a hand placed on the
 other hand keeps its own way through space while both stroke (:func:`_other_hand_drifts`).
+A twist or a shake turns the hand about the forearm's own axis (:func:`twist_axis`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ from slcompile.solve.timing import minimum_jerk
 STRAIGHT_KEYS = 4
 CURVED_KEYS = 8
 CLOSED_KEYS = 12
+TWIST_ALONG = 0.7
+"""A rotation arrow's line within 45 degrees of the fingers is the forearm's axis as it is
+(:func:`twist_axis`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,6 +52,9 @@ class Sample:
     contact: bool
     stroke: bool = False
     """True for a sample along a stroke (it keeps the elbow of the stroke's start)."""
+    travels: bool = False
+    """True for a sample along a stroke whose path moves the hand (not only turns or shapes
+    it in place): the hand's centre follows the path (:func:`.stroke_path.stroke_chain`)."""
 
 
 @functools.lru_cache(maxsize=4096)
@@ -231,15 +238,40 @@ def _on_stroke(phase: int, count: int, hand: HandPhase, start: HandKey, lag: flo
         if stroke.turn else [0.0] * count
     blends = np.minimum(1.0, position) if passes == 1 else used
     key = hand.key
+    travels = bool(np.ptp(np.asarray(stroke.path, float), axis=0).max() > 1e-6)
+    axis = twist_axis(stroke, start.finger)
     return [Sample(phase=phase, fraction=f, site=start.site, offset=tuple(offset),
                    point=start.point, palm_start=start.palm, finger_start=start.finger,
                    palm=key.palm, finger=key.finger, blend=blend,
                    handshape=key.handshape if u >= 0.5 else start.handshape, curl=curl,
-                   turn_axis=stroke.turn_axis, turn=turn, turn_toward=stroke.turn_toward,
-                   contact=start.contact is not None, stroke=True)
+                   turn_axis=axis, turn=turn, turn_toward=stroke.turn_toward,
+                   contact=start.contact is not None, stroke=True, travels=travels)
             for f, u, offset, curl, turn, blend in zip(fraction.tolist(), used.tolist(),
                                                         offsets, curls, turns,
                                                         blends.tolist())]
+
+
+def twist_axis(stroke: Stroke, finger: tuple[float, float, float]
+               ) -> tuple[float, float, float]:
+    """The axis a stroke turns the hand about: for a twist or a shake (a rotation arrow: its
+    line is drawn along the forearm and its arc is the forearm's turn, Lessons in
+    SignWriting) the forearm's own axis.  Where the line runs along the hand's ``finger``
+    direction as the stroke starts (within 45 degrees) it is that axis as drawn; where the
+    hand is written across it (fingers up, a floor-plane rotation) the forearm runs along
+    the fingers, and the hand turns about them the same way as about the line: turned about
+    the line itself it would have to swing sideways at the wrist, which the wrist's limits
+    all but forbid (the hand barely turns).  A flex keeps the arrow's direction (the fingers
+    bend toward it)."""
+    drawn = np.asarray(stroke.turn_axis, float)
+    along = np.asarray(finger, float)
+    if stroke.turn_toward or not stroke.turn or not drawn.any() or not along.any():
+        return stroke.turn_axis
+    along = along / np.linalg.norm(along)
+    agree = float(drawn @ along) / float(np.linalg.norm(drawn))
+    if abs(agree) >= TWIST_ALONG:
+        return stroke.turn_axis
+    sense = -1.0 if agree < 0.0 else 1.0
+    return tuple(float(x) for x in sense * along)
 
 
 def _interpolate(values: np.ndarray, s: np.ndarray) -> np.ndarray:

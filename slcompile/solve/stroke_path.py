@@ -1,0 +1,190 @@
+"""Strokes from a hold: where the hand goes, sample by sample, and the re-solves that keep it on
+its way.
+
+A stroke's samples go on from where the hold before them was solved, each from the one before
+(:func:`stroke_chain`): a stroke that travels carries the hand's centre (the middle finger's
+knuckle, :func:`stroke_hand_point`) along its path as the hand turns, a turn in place pivots
+about the point the hand is placed by.  Where the arm's limits keep the hand's centre off its
+way the samples are solved again with the wrist moved by the miss (:func:`follow_again`); a
+run that then flips the arm over or sinks the hand into the torso falls back to the hand placed
+by its touching point all along (:func:`steadier_runs`).  Runs of strokes are whole: every
+sample of a run is chained, or none (:func:`chained_runs`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
+from slcompile.solve.arms import solve_arms
+from slcompile.solve.body import BodyModel
+from slcompile.solve.quaternions import angles_between
+from slcompile.solve.samples import Sample
+from slcompile.solve.touch import TORSO_POINTS, POINT_NAMES, hand_point_table
+
+_TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
+
+
+def stroke_hand_point(body: BodyModel, side: str) -> np.ndarray:
+    """Where the middle finger's knuckle (the hand's centre as a viewer follows it, and the
+    point :mod:`slcompile.conformance` measures a path by) lies from the wrist, in the wrist's
+    frame: the rest offsets of the metacarpal and the knuckle (no handshape turns them)."""
+    prefix = "r_" if side == "right" else "l_"
+    names = (prefix + "middle0", prefix + "middle1")
+    if not all(name in body.skeleton.names for name in names):
+        return np.zeros(3)
+    return np.sum([np.asarray(body.skeleton.offset(name), float) for name in names], axis=0)
+
+
+def stroke_chain(hands: np.ndarray, places: np.ndarray, pivots: np.ndarray,
+                 travels: np.ndarray, anchors: np.ndarray, chained: np.ndarray,
+                 reached_wrist: np.ndarray, reached_hand: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Wrist targets of the stroke rows ``chained`` (N,) that go on from where their hold
+    (``anchors``, the row before each run of them) was solved (``reached_wrist`` (N, 3) and
+    ``reached_hand`` (N, 3, 3), at the hold rows), each from the row before it: by the step of
+    its place (``places`` (N, 3)), turning from the row before's hand to its own (``hands``
+    (N, 3, 3)) about its pivot (``pivots`` (N, 3), wrist frame); ``travels`` (N,) marks the
+    rows of strokes that travel.  Every row of a run must be chained.  Returns the rows,
+    their wrist targets and where their pivots then are.
+
+    A stroke that travels pivots about the hand's centre (:func:`stroke_hand_point`): the
+    arrow says which way the hand goes, while a stroke placed by its touching point that
+    turns the hand as it goes (toward the orientation of the key it ends at) swings the rest
+    of the hand about that point (a fingertip at the temple: the knuckles sweep 10 cm across
+    while the tip moves 4 cm), and the touching point chosen afresh at each sample may change
+    as the hand turns and make the wrist jump by the difference.  A stroke that turns the
+    hand in place pivots about the point it is placed by (a touch stays on its site).  Taking
+    each step from the row before keeps the hand from jumping where one kind of stroke
+    follows the other.  Where the arm's limits turned the hold's hand from the one asked for,
+    a travelling stroke's hands are taken as turned the same way (the arm keeps the hold's
+    elbow and forearm along the stroke), or its hand's centre would drift off the arrow's way
+    by the difference of the turns' sweeps; a turn in place is placed as asked (taken as
+    turned too, the arm flips the wrist partway through some, measured)."""
+    rows = np.flatnonzero(chained)
+    start = anchors[rows]
+    correction = np.where(travels[rows, None, None],
+                          np.einsum("nij,nkj->nik", reached_hand[start], hands[start]),
+                          np.eye(3))
+    before = rows - 1
+    step = np.zeros((len(hands), 3))
+    step[rows] = places[rows] - places[before] + np.einsum(
+        "nij,njk,nk->ni", correction, hands[before] - hands[rows], pivots[rows])
+    total = np.cumsum(step, axis=0)
+    targets = reached_wrist[start] + total[rows] - total[start]
+    return rows, targets, targets + np.einsum("nij,njk,nk->ni", correction, hands[rows],
+                                              pivots[rows])
+
+
+def chained_runs(anchors: np.ndarray, stroke: np.ndarray, usable: np.ndarray) -> np.ndarray:
+    """Per row, whether it is a stroke row whose whole run (the stroke rows after one hold)
+    is ``usable`` (N,): :func:`stroke_chain` takes whole runs only."""
+    ok = stroke & usable & (anchors >= 0)
+    whole = np.ones(len(anchors), bool)
+    np.logical_and.at(whole, np.maximum(anchors[stroke], 0), ok[stroke])
+    return ok & whole[np.maximum(anchors, 0)]
+
+
+FOLLOW_ROUNDS = 4
+"""Re-solves of stroke samples whose hand's centre the arm's limits still keep off the
+stroke's way (each moves the wrist target by what is left of the miss)."""
+
+
+FOLLOW_TOLERANCE_M = 0.005
+"""A stroke sample whose hand's centre is nearer than this to its way is not re-solved."""
+
+
+FOLLOW_TURN_DEGREES = 90.0
+"""The most a re-solve of a stroke sample may turn the hand from its first solution."""
+
+
+def follow_again(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
+                 targets: np.ndarray, hands: np.ndarray, pivots: np.ndarray,
+                 wanted: np.ndarray, swivel: np.ndarray, pronation: np.ndarray) -> None:
+    """Re-solve rows ``rows`` of ``solved`` (stroke samples solved for wrist ``targets`` and
+    hands ``hands``, (n, 3) and (n, 3, 3), with the candidate ``swivel`` and forearm turn
+    ``pronation`` (n,) of their hold) whose pivot (``pivots``, wrist frame, (n, 3)) misses
+    ``wanted`` (n, 3), up to ``FOLLOW_ROUNDS`` times, with the wrist target moved by the
+    miss: the limits of the wrist and forearm may leave the hand short of the turn asked
+    for, and the hand's centre then off the arrow's way by the turn's sweep.  A re-solve is
+    kept only where it comes nearer and turns the hand no more than ``FOLLOW_TURN_DEGREES``
+    from the first solution (a wrist that flips over to reach is a jump, not a path); clamp
+    counts add up."""
+    at = np.arange(len(rows))   # into targets, hands, pivots and wanted
+    aimed = targets.copy()
+    first = solved.hand[rows].copy()
+    for _ in range(FOLLOW_ROUNDS):
+        miss = wanted[at] - solved.wrist[rows[at]] - np.einsum(
+            "nij,nj->ni", solved.hand[rows[at]], pivots[at])
+        far = np.linalg.norm(miss, axis=-1) > FOLLOW_TOLERANCE_M
+        if not far.any():
+            return
+        at, miss = at[far], miss[far]
+        aimed[at] += miss
+        again = ArmRows.of(solve_arms(body.skeleton, side, aimed[at], hands[at],
+                                      swivel=swivel[at], pronation=pronation[at]), side)
+        again_miss = wanted[at] - again.wrist - np.einsum("nij,nj->ni", again.hand, pivots[at])
+        turned = (np.einsum("nij,nij->n", again.hand, first[at]) - 1) / 2
+        nearer = ((np.linalg.norm(again_miss, axis=-1) < np.linalg.norm(miss, axis=-1))
+                  & (turned > np.cos(np.radians(FOLLOW_TURN_DEGREES))))
+        again.clamped[:] += solved.clamped[rows[at]]
+        solved.put(rows[at[nearer]], ArmRows(*(getattr(again, f)[nearer]
+                                               for f in ARM_ROW_FIELDS)))
+        at = at[nearer]
+
+
+FLIP_DEGREES = 90.0
+"""A joint turning further than this between two samples of a stroke flips the arm over."""
+
+
+SINK_M = 0.02
+"""A stroke sample whose hand sinks deeper than this into the torso (before the torso pushes it
+out: :mod:`.reach`) is placed badly."""
+
+
+def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmRows,
+                  arms: np.ndarray, stroke: np.ndarray, chained: np.ndarray,
+                  anchors: np.ndarray, plain: np.ndarray, hands: np.ndarray,
+                  swivel: np.ndarray, pronation: np.ndarray) -> None:
+    """Runs of :func:`stroke_chain` that go badly (:func:`_run_badness`: the arm flips over
+    between two samples, counted from their hold's pose, ``arms`` (N, 4, 4) at the hold rows,
+    or the hand sinks into the torso) solved again for the ``plain`` wrist targets (N, 3: the
+    hand placed by its touching point all along), with each row's ``swivel`` and
+    ``pronation`` (per chained row), and kept where that goes better.  Where a stroke turns
+    a hand the arm's limits do not let it turn, carrying the hand's centre may ask the arm to
+    flip over (the flip would slow the whole sign down: no joint turns faster than the timing
+    allows), and near the body it may take the hand into the torso (pushed out again, it
+    flips too)."""
+    rows = np.flatnonzero(chained)
+    if not len(rows):
+        return
+    at = (np.cumsum(stroke) - 1)[rows]   # into along
+    table, which = hand_point_table(body, side, [samples[r] for r in rows])
+    points = table[which][:, _TORSO_COLUMNS]
+    posed = arms.copy()
+    posed[stroke] = along.arm
+    bad = _run_badness(body, posed, along.wrist[at], along.hand[at], points, rows, anchors)
+    redo = bad > 1.0
+    if not redo.any():
+        return
+    again = ArmRows.of(solve_arms(body.skeleton, side, plain[rows[redo]], hands[rows[redo]],
+                                  swivel=swivel[redo], pronation=pronation[redo]), side)
+    posed[rows[redo]] = again.arm
+    better = _run_badness(body, posed, again.wrist, again.hand, points[redo], rows[redo],
+                          anchors) < bad[redo]
+    along.put(at[redo][better], ArmRows(*(getattr(again, f)[better] for f in ARM_ROW_FIELDS)))
+
+
+def _run_badness(body: BodyModel, arms: np.ndarray, wrist: np.ndarray, hand: np.ndarray,
+                 points: np.ndarray, rows: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+    """Per row of ``rows`` (runs each following their hold ``anchors`` directly; ``wrist``,
+    ``hand`` and the torso ``points`` of the hand (wrist frame) per row), how badly its run
+    goes: the largest turn of any joint of ``arms`` (N, joints, 4) between two of its samples
+    in ``FLIP_DEGREES``, or the deepest its hand sinks into the torso in ``SINK_M``, whichever
+    is worse (above 1: bad)."""
+    step = np.degrees(angles_between(arms[rows], arms[rows - 1]).max(axis=-1)) / FLIP_DEGREES
+    placed = wrist[:, None] + np.einsum("nij,nkj->nki", hand, points)
+    sink = body.torso_exit(placed).max(axis=-1) / SINK_M
+    worst = np.zeros(len(arms))
+    np.maximum.at(worst, anchors[rows], np.maximum(step, sink))
+    return worst[anchors[rows]]
