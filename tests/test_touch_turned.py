@@ -78,9 +78,9 @@ def test_the_turns_are_rotations_about_the_body_s_axes_both_ways():
 
 
 def test_a_flat_hand_laid_on_the_chest_fingers_forward_turns_to_reach_it():
-    # palm down, fingers forward and to the signer's right (ORDINARY, dev dictionary): with
-    # the hand as written the arm cannot bring any of its points to the chest
-    rows = [_row("chest", (0.0, -1.0, 0.0), (-0.7071, 0.0, 0.7071))]
+    # palm down, fingers forward and to the signer's right (ORDINARY, dev dictionary), on the
+    # right of the chest: with the hand as written the arm cannot bring any of its points there
+    rows = [_row("r_chest", (0.0, -1.0, 0.0), (-0.7071, 0.0, 0.7071))]
     solved, targets, hands, touch, places, normals, contact = _touched(rows)
     before = _miss(solved, touch, places, normals)
     assert before[0] > TURNED_TOUCH_M
