@@ -26,8 +26,9 @@ from slcompile.syntax import parse
 
 SKELETON = load_skeleton()
 RIGHT_ARM = tuple("r_" + j for j in ARM_JOINTS)
-JOY = ("AS15a01S15a06S21100S21100S34000M518x596S15a01495x529S15a06486x568S21100493x582"
-       "S21100491x546S34000482x482")  # its way into its second pose went through the chest
+AFRICAN = "AS1f710S2e300S2f900S33200M527x558S33200482x482S2f900495x524S2e300488x531S1f710507x505"
+"""A way between two of its poses goes through the chest (dev dictionary; JOY, here before, no
+longer needs a via since its first hold moves a little so that its palm reads as written)."""
 TOO_FAST = {  # a stroke's Euler-angle way turned the shoulder at 2,600 and 4,500 degrees/s;
     # not slowed, the shoulder of BACK turns at 2,600 and that of ISSUES (dev dictionary) at
     # 1,900 degrees/s (DAYDREAM, here before, now touches with its hand turned and no longer
@@ -114,8 +115,8 @@ def test_a_via_is_solved_within_the_limits_and_moves_the_time_after_it(monkeypat
         return real(laid, vias, clearance, fps)
 
     monkeypatch.setattr(motion, "_with_vias", recording)
-    solved = motion.solve_plans([plan_of(JOY)], BodyModel(SKELETON))[0]
-    assert seen, "joy's way into its second pose needs a via"
+    solved = motion.solve_plans([plan_of(AFRICAN)], BodyModel(SKELETON))[0]
+    assert seen, "african's way between two poses needs a via"
     laid, vias = seen[0]
     for via in vias:
         assert 0 < via.fraction < 1 and via.depth > 0
@@ -132,7 +133,7 @@ def test_a_via_is_solved_within_the_limits_and_moves_the_time_after_it(monkeypat
 
 
 def test_the_same_plans_give_the_same_keys_with_vias():
-    plan = plan_of(JOY)
+    plan = plan_of(AFRICAN)
     first, second = (motion.solve_plans([plan], BodyModel(SKELETON))[0] for _ in range(2))
     assert np.array_equal(first.rotations, second.rotations)
     assert np.array_equal(first.times, second.times)

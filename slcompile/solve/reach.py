@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import BodyModel
@@ -201,8 +202,9 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
             held: ArmRows, free: np.ndarray) -> np.ndarray:
     """Per free hold (the rows ``free`` of the solved holds ``held``), the small move of its
     wrist target (out, in, down, up, forward, or none) that lets the arm turn the hand nearest
-    to the written orientation within the joint limits, against ``LEEWAY_COST`` per metre
-    moved.  The moved holds' solutions are put into ``held``; returns the moves."""
+    to the written orientation within the joint limits (:func:`_leeway_error`: the palm and
+    fingers read as written first), against ``LEEWAY_COST`` per metre moved.  The moved
+    holds' solutions are put into ``held``; returns the moves."""
     chosen = np.zeros_like(targets)
     if not len(targets):
         return chosen
@@ -213,7 +215,8 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
     cost = LEEWAY_COST * np.linalg.norm(moves, axis=-1)
     # a hold turned within the cheapest move's cost of what is written stays where it is
     free_rows = np.flatnonzero(free)
-    error = _turn_error(held.hand[free_rows], hands)
+    axes = hand_axes(body.skeleton, side)
+    error = _leeway_error(held.hand[free_rows], hands, axes)
     rows = np.flatnonzero(error > cost[1:].min())
     if not len(rows):
         return chosen
@@ -231,7 +234,7 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
             continue
         arm = ArmRows.of(solve_arms(body.skeleton, side, targets[rows[which]] + moves[move],
                                  hands[rows[which]]), side)
-        totals[move, which] = _turn_error(arm.hand, hands[rows[which]]) + cost[move]
+        totals[move, which] = _leeway_error(arm.hand, hands[rows[which]], axes) + cost[move]
         tried.append((move, which, arm))
     best = np.argmin(totals, axis=0)
     chosen[rows] = moves[best]
@@ -240,6 +243,29 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
         held.put(free_rows[rows[which[won]]],
                  ArmRows(*(getattr(arm, f)[won] for f in ARM_ROW_FIELDS)))
     return chosen
+
+
+READ_LIMIT = np.radians(42.0)
+"""How far a hold's palm normal or finger direction may be off what is written and still be
+read as written with a little margin (a reader takes either within 45 degrees)."""
+
+
+READ_PENALTY = 0.5
+"""Radians of error a hold's palm normal or finger direction past ``READ_LIMIT`` adds in
+:func:`_leeway`: a move of up to about 16 cm more is worth it that brings one back within
+reading (the whole turn's error alone may favour a hand nearer overall but read wrongly)."""
+
+
+def _leeway_error(reached: np.ndarray, wanted: np.ndarray,
+                  axes: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The turn error (:func:`_turn_error`) of the hands ``reached`` (..., n, 3, 3) with
+    ``READ_PENALTY`` for each of the palm normal and finger direction (``axes``, rest) off
+    by more than ``READ_LIMIT``."""
+    error = _turn_error(reached, wanted)
+    for axis in axes:
+        cos = np.einsum("...nij,j,nik,k->...n", reached, axis, wanted, axis)
+        error = error + READ_PENALTY * (cos < np.cos(READ_LIMIT))
+    return error
 
 
 def _turn_error(reached: np.ndarray, wanted: np.ndarray) -> np.ndarray:
