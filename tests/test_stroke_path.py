@@ -1,7 +1,8 @@
 """Strokes from a hold (slcompile/solve/stroke_path.py stroke_chain, chained_runs; samples.py
-twist_axis): the hand's centre goes the arrow's way from where the hold was solved, each sample
-from the one before; a turn in place pivots about the hand's point; twists turn the hand about
-the forearm's own axis."""
+twist_axis, unflipped_runs): the hand's centre goes the arrow's way from where the hold was
+solved, each sample from the one before; a turn in place pivots about the hand's point; twists
+turn the hand about the forearm's own axis; a hand the arm flips over mid-stroke is kept as it
+was before the flip."""
 
 from __future__ import annotations
 
@@ -12,7 +13,11 @@ from slcompile.conformance import judge
 from slcompile.ir.plan import Stroke
 from slcompile.solve.quaternions import axis_angle_matrices
 from slcompile.solve.samples import twist_axis
-from slcompile.solve.stroke_path import chained_runs, stroke_chain
+from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
+from slcompile.solve.arms import solve_arms
+from slcompile.solve.body import BodyModel
+from slcompile.solve.stroke_path import (chained_runs, stroke_chain, stroke_hand_point,
+                                         unflipped_runs)
 from slcompile.syntax import parse
 
 KNUCKLE = np.array([-0.016, -0.111, 0.007])
@@ -136,3 +141,61 @@ def test_strokes_that_turn_the_hand_as_they_go_travel_the_way_their_arrows_point
 def test_a_rotation_written_across_the_fingers_turns_the_hand():
     # BLUE: a flat hand, fingers up, rotating (a floor-plane rotation arrow)
     assert _movement_failures("AS14710S2e100M512x527S14710493x505S2e100489x474") == []
+
+
+def test_a_curve_whose_hand_turns_past_the_arms_limits_stays_in_its_plane():
+    # DON'T WANT: both hands palm up curve down and turn palm down (a 180-degree turn the
+    # forearm cannot make); the arm flipped the hand over at the last sample and its centre
+    # swung 20 cm back toward the chest (spread 225% of the curve)
+    do_not_want = ("AS15030S15038S28804S2881cS15050S15058S2fb04M531x549S15030505x452"
+                   "S15038469x452S15050505x518S15058470x518S28804508x487S2881c478x486"
+                   "S2fb04492x510")
+    # RESEARCH: a circle in the wall plane on the other hand's palm while the hand turns
+    research = ("AS11a50S15a06S2e506S30a00S33e00M544x579S30a00482x482S33e00482x482"
+                "S15a06486x533S11a50495x549S2e506517x546")
+    assert _movement_failures(do_not_want) == []
+    assert _movement_failures(research) == []
+
+
+def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was():
+    body = _man_body()
+    side = "right"
+    hold_hand = np.eye(3)
+    n = 4
+    pivots = np.tile(stroke_hand_point(body, side), (n, 1))
+    wanted = np.array([0.15, 1.3, 0.35]) + np.outer(np.arange(n), [0.0, -0.02, 0.0])
+    asked = np.stack([hold_hand] * n)
+    swivel, pronation = np.full(n, -1), np.full(n, np.nan)
+    first = ArmRows.of(solve_arms(body.skeleton, side,
+                                  wanted - np.einsum("nij,nj->ni", asked, pivots), asked,
+                                  swivel=swivel, pronation=pronation), side)
+    # the arm "flipped" the last two samples: their hands turned 180 degrees about the fingers
+    flip = _turning([0.0, 0.0, 180.0, 180.0])
+    solved = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
+    solved.hand[:] = np.einsum("nij,njk->nik", first.hand, flip)
+    followed = np.arange(1, n + 1)
+    anchors = np.array([-1] + [0] * n)
+    reached_hand = np.zeros((n + 1, 3, 3))
+    reached_hand[0] = first.hand[0]
+    travels = np.array([False] + [True] * n)
+    flipped_centre = solved.wrist + np.einsum("nij,nj->ni", solved.hand, pivots)
+    unflipped_runs(body, side, solved, np.arange(n), followed, anchors, reached_hand,
+                   travels, pivots, wanted, swivel, pronation)
+    centre = solved.wrist + np.einsum("nij,nj->ni", solved.hand, pivots)
+    kept = np.degrees(np.arccos(np.clip(
+        (np.einsum("nij,ij->n", solved.hand[2:], first.hand[1]) - 1) / 2, -1.0, 1.0)))
+    assert kept.max() < 30.0   # about the hand before the flip (the arm's limits), not flipped
+    miss = np.linalg.norm(centre[2:] - wanted[2:], axis=1)
+    assert miss.max() < 0.02   # the arm's limits, not the flip's sweep
+    assert (miss < np.linalg.norm(flipped_centre[2:] - wanted[2:], axis=1) - 0.03).all()
+    assert np.allclose(solved.hand[:2], first.hand[:2] @ flip[:2])   # before it: untouched
+    # a turn in place (not travelling) keeps its turn
+    again = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
+    again.hand[:] = np.einsum("nij,njk->nik", first.hand, flip)
+    unflipped_runs(body, side, again, np.arange(n), followed, anchors, reached_hand,
+                   np.zeros(n + 1, bool), pivots, wanted, swivel, pronation)
+    assert np.allclose(again.hand, np.einsum("nij,njk->nik", first.hand, flip))
+
+
+def _man_body() -> BodyModel:
+    return BodyModel(choose_avatar("man").skeleton)

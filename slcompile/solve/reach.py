@@ -31,6 +31,7 @@ from slcompile.solve.stroke_path import (
     steadier_runs,
     stroke_chain,
     stroke_hand_point,
+    unflipped_runs,
 )
 from slcompile.solve.touch import (
     CONTACT_GAP_M,
@@ -151,6 +152,9 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         follow_again(body, side, along, np.flatnonzero(chained[stroke]), targets[followed],
                      hands[followed], pivots[followed], wanted,
                      swivel[anchors[followed]], pronation[anchors[followed]])
+        unflipped_runs(body, side, along, np.flatnonzero(chained[stroke]), followed, anchors,
+                       reached_hand, travels, pivots[followed], wanted, swivel[anchors[followed]],
+                       pronation[anchors[followed]])
         arms = np.zeros((len(rows), 4, 4))
         arms[hold] = held.arm
         steadier_runs(body, side, rows, along, arms, stroke, chained, anchors, plain, hands,

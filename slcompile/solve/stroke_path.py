@@ -188,3 +188,46 @@ def _run_badness(body: BodyModel, arms: np.ndarray, wrist: np.ndarray, hand: np.
     worst = np.zeros(len(arms))
     np.maximum.at(worst, anchors[rows], np.maximum(step, sink))
     return worst[anchors[rows]]
+
+
+def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
+                   followed: np.ndarray, anchors: np.ndarray, reached_hand: np.ndarray,
+                   travels: np.ndarray, pivots: np.ndarray, wanted: np.ndarray,
+                   swivel: np.ndarray, pronation: np.ndarray) -> None:
+    """Re-solve the samples of each run of :func:`stroke_chain` from the first one whose hand
+    the arm flipped over (turned more than ``FLIP_DEGREES`` from the sample before it, or
+    from the hold for the first) to the run's end, with the hand kept as the sample before
+    the flip reached it and the hand's centre (``pivots``, wrist frame) on its way
+    (``wanted``); only strokes that travel (``travels``, (N,)): a turn in place is its turn.
+    ``rows`` index ``solved`` and ``followed`` the plan's rows, (n,) each, in time order;
+    ``reached_hand`` (N, 3, 3) is the holds' solved hand.
+
+    Where a stroke asks the hand to turn further than the wrist and forearm go (a palm turned
+    over as the hand curves down), the arm's solution past its limits flips the hand around
+    and swings its centre 15-20 cm off the arrow's way (measured); a hand that stops turning
+    where its limits stop it keeps the path, and the hold after turns it the rest."""
+    if not len(rows):
+        return
+    first = followed - 1 == anchors[followed]
+    before = np.where(first[:, None, None], reached_hand[anchors[followed]],
+                      solved.hand[np.maximum(rows - 1, 0)])
+    cos_flip = np.cos(np.radians(FLIP_DEGREES))
+    flipped = (((np.einsum("nij,nij->n", solved.hand[rows], before) - 1) / 2 < cos_flip)
+               & travels[followed])
+    if not flipped.any():
+        return
+    run = np.cumsum(first) - 1
+    starts = np.flatnonzero(first)
+    ends = np.append(starts[1:], len(rows))
+    at, kept = [], []
+    for r in np.unique(run[flipped]):   # the few runs that flip
+        f = starts[r] + int(np.argmax(flipped[starts[r]:ends[r]]))
+        at.extend(range(f, ends[r]))
+        kept.extend([before[f]] * (ends[r] - f))
+    at = np.array(at)
+    hand = np.array(kept)
+    again = ArmRows.of(solve_arms(body.skeleton, side,
+                                  wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
+                                  swivel=swivel[at], pronation=pronation[at]), side)
+    steady = (np.einsum("nij,nij->n", again.hand, hand) - 1) / 2 >= cos_flip
+    solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
