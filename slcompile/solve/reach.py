@@ -153,8 +153,8 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
                      hands[followed], pivots[followed], wanted,
                      swivel[anchors[followed]], pronation[anchors[followed]])
         unflipped_runs(body, side, along, np.flatnonzero(chained[stroke]), followed, anchors,
-                       reached_hand, travels, pivots[followed], wanted, swivel[anchors[followed]],
-                       pronation[anchors[followed]])
+                       reached_hand, travels, pivots[followed], wanted,
+                       swivel[anchors[followed]], pronation[anchors[followed]])
         arms = np.zeros((len(rows), 4, 4))
         arms[hold] = held.arm
         steadier_runs(body, side, rows, along, arms, stroke, chained, anchors, plain, hands,

@@ -190,12 +190,24 @@ def _run_badness(body: BodyModel, arms: np.ndarray, wrist: np.ndarray, hand: np.
     return worst[anchors[rows]]
 
 
+STROKE_FLIP_DEGREES = 45.0
+"""A travelling stroke's sample whose hand turns further than this from the sample before has
+been flipped over by the arm (:func:`unflipped_runs`; the dev dictionary measured 90 and 60
+degrees, and 30 beyond the turn the stroke asks for, worse)."""
+
+
+def _turn_degrees(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The angle between rotation matrices a and b, (n, 3, 3) each, in degrees."""
+    cos = (np.einsum("nij,nij->n", a, b) - 1) / 2
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
 def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
                    followed: np.ndarray, anchors: np.ndarray, reached_hand: np.ndarray,
                    travels: np.ndarray, pivots: np.ndarray, wanted: np.ndarray,
                    swivel: np.ndarray, pronation: np.ndarray) -> None:
     """Re-solve the samples of each run of :func:`stroke_chain` from the first one whose hand
-    the arm flipped over (turned more than ``FLIP_DEGREES`` from the sample before it, or
+    the arm flipped over (turned more than ``STROKE_FLIP_DEGREES`` from the sample before it, or
     from the hold for the first) to the run's end, with the hand kept as the sample before
     the flip reached it and the hand's centre (``pivots``, wrist frame) on its way
     (``wanted``); only strokes that travel (``travels``, (N,)): a turn in place is its turn.
@@ -211,9 +223,7 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     first = followed - 1 == anchors[followed]
     before = np.where(first[:, None, None], reached_hand[anchors[followed]],
                       solved.hand[np.maximum(rows - 1, 0)])
-    cos_flip = np.cos(np.radians(FLIP_DEGREES))
-    flipped = (((np.einsum("nij,nij->n", solved.hand[rows], before) - 1) / 2 < cos_flip)
-               & travels[followed])
+    flipped = (_turn_degrees(solved.hand[rows], before) > STROKE_FLIP_DEGREES) & travels[followed]
     if not flipped.any():
         return
     run = np.cumsum(first) - 1
@@ -229,5 +239,5 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     again = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
                                   swivel=swivel[at], pronation=pronation[at]), side)
-    steady = (np.einsum("nij,nij->n", again.hand, hand) - 1) / 2 >= cos_flip
+    steady = _turn_degrees(again.hand, hand) <= STROKE_FLIP_DEGREES
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
