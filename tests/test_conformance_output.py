@@ -17,9 +17,9 @@ from slcompile.conformance import format_report, judge
 from slcompile.pipeline import CompileOptions
 from slcompile.syntax import parse
 
-DICTIONARY_FLOORS = {"palm": 0.91, "fingers": 0.91, "handshape": 0.99, "location": 0.88,
-                     "movement": 0.90, "contact": 0.91, "face": 0.97, "plausibility": 0.955,
-                     "timing": 0.965}
+DICTIONARY_FLOORS = {"palm": 0.955, "fingers": 0.93, "handshape": 0.99, "location": 0.925,
+                     "movement": 0.945, "contact": 0.955, "face": 0.975, "plausibility": 0.97,
+                     "timing": 0.97}
 COMMON_FLOORS = {"palm": 0.92, "fingers": 0.93, "handshape": 1.0, "movement": 0.85,
                  "contact": 0.90, "face": 1.0, "plausibility": 0.95, "timing": 1.0}
 
