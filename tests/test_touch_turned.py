@@ -1,4 +1,4 @@
-"""Touches the written orientation keeps from their site (slcompile/solve/touch.py,
+"""Touches the written orientation keeps from their site (slcompile/solve/turned.py,
 ``touch_turned``): the hand turned a little, never past what the eye reads as written, so
 that it reaches the body or the other hand."""
 
@@ -14,17 +14,9 @@ from slcompile.solve.arm_rows import ArmRows, sample_orientations
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.samples import Sample
-from slcompile.solve.touch import (
-    CONTACT_GAP_M,
-    HAND_TURN_ANGLES,
-    HAND_TURNS,
-    MAX_TURN,
-    TURNED_TOUCH_M,
-    touch_again,
-    touch_candidates,
-    touch_named,
-    touch_turned,
-)
+from slcompile.solve.touch import CONTACT_GAP_M, touch_again, touch_candidates, touch_named
+from slcompile.solve.turned import (HAND_TURN_ANGLES, HAND_TURNS, MAX_TURN, TURNED_TOUCH_M,
+                                    touch_turned)
 from slcompile.syntax import parse
 
 BODY = BodyModel(load_skeleton())

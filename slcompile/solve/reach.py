@@ -25,6 +25,7 @@ from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve.other_hand import touch_other_hand
 from slcompile.solve.samples import Sample
 from slcompile.solve.stroke_path import (
     chained_runs,
@@ -45,9 +46,8 @@ from slcompile.solve.touch import (
     touch_again,
     touch_candidates,
     touch_named,
-    touch_other_hand,
-    touch_turned,
 )
+from slcompile.solve.turned import touch_turned
 
 SIDES = ("right", "left")
 
