@@ -195,6 +195,15 @@ def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was(
     unflipped_runs(body, side, again, np.arange(n), followed, anchors, reached_hand,
                    np.zeros(n + 1, bool), pivots, wanted, swivel, pronation)
     assert np.allclose(again.hand, np.einsum("nij,njk->nik", first.hand, flip))
+    # in a run that flips, a sample that turns in place after the flip keeps its own turn
+    mixed = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
+    mixed.hand[:] = np.einsum("nij,njk->nik", first.hand, flip)
+    in_place = travels.copy()
+    in_place[n] = False   # the last sample (row n - 1) turns in place
+    unflipped_runs(body, side, mixed, np.arange(n), followed, anchors, reached_hand,
+                   in_place, pivots, wanted, swivel, pronation)
+    assert np.allclose(mixed.hand[n - 1], first.hand[n - 1] @ flip[n - 1])
+    assert np.allclose(mixed.hand[2], solved.hand[2])   # the travelling one as above
 
 
 def _man_body() -> BodyModel:

@@ -230,10 +230,13 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     starts = np.flatnonzero(first)
     ends = np.append(starts[1:], len(rows))
     at, kept = [], []
+    moving = travels[followed]
     for r in np.unique(run[flipped]):   # the few runs that flip
         f = starts[r] + int(np.argmax(flipped[starts[r]:ends[r]]))
-        at.extend(range(f, ends[r]))
-        kept.extend([before[f]] * (ends[r] - f))
+        # a sample that turns in place keeps its own turn
+        frozen = [i for i in range(f, ends[r]) if moving[i]]
+        at.extend(frozen)
+        kept.extend([before[f]] * len(frozen))
     at = np.array(at)
     hand = np.array(kept)
     again = ArmRows.of(solve_arms(body.skeleton, side,
