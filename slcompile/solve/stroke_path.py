@@ -20,9 +20,7 @@ from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.quaternions import angles_between
 from slcompile.solve.samples import Sample
-from slcompile.solve.touch import TORSO_POINTS, POINT_NAMES, hand_point_table
-
-_TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
+from slcompile.solve.touch import TORSO_COLUMNS, hand_point_table
 
 
 def stroke_hand_point(body: BodyModel, side: str) -> np.ndarray:
@@ -160,7 +158,7 @@ def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmR
         return
     at = (np.cumsum(stroke) - 1)[rows]   # into along
     table, which = hand_point_table(body, side, [samples[r] for r in rows])
-    points = table[which][:, _TORSO_COLUMNS]
+    points = table[which][:, TORSO_COLUMNS]
     posed = arms.copy()
     posed[stroke] = along.arm
     bad = _run_badness(body, posed, along.wrist[at], along.hand[at], points, rows, anchors)

@@ -70,7 +70,8 @@ NAMED_TOUCH_M = 0.01
 with its named point (:func:`touch_named`)."""
 
 
-_TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
+TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
+"""Where the points of ``TORSO_POINTS`` are in ``POINT_NAMES`` (a hand point table's columns)."""
 
 
 SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
@@ -224,7 +225,7 @@ def touch_named(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray
                                             normals[rows], gap), axis=-1)
     # a hand sunk into the torso is pushed out of it later, by as much as it sinks
     sunk = body.torso_exit(again.wrist[:, None] + np.einsum(
-        "nij,nkj->nki", again.hand, touch.candidates[rows][:, _TORSO_COLUMNS])).max(axis=-1)
+        "nij,nkj->nki", again.hand, touch.candidates[rows][:, TORSO_COLUMNS])).max(axis=-1)
     nearer = again_miss + sunk < miss
     solved.put(rows[nearer], ArmRows(*(getattr(again, f)[nearer] for f in ARM_ROW_FIELDS)))
     used[rows[nearer]] = targets[nearer]

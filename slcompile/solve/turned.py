@@ -16,8 +16,7 @@ import numpy as np
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.touch import (POINT_NAMES, TORSO_POINTS, Touch, aim, touch_again,
-                                   touch_miss)
+from slcompile.solve.touch import TORSO_COLUMNS, Touch, aim, touch_again, touch_miss
 
 TURNED_TOUCH_M = 0.012
 """A touch that still misses by more than this once re-solved with either point is tried with
@@ -65,9 +64,6 @@ def _turns(degrees: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
 HAND_TURNS, HAND_TURN_ANGLES = _turns((20.0, 30.0, 45.0, 60.0))
 """The turns a touch tries (:func:`touch_turned`); past ``MAX_TURN`` only for a hand the arm
 holds further off already."""
-
-
-_TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
 
 
 def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray,
@@ -159,4 +155,4 @@ def _sunk(body: BodyModel, wrists: np.ndarray, hands: np.ndarray, candidates: np
     """How far (n,) the hands would sink into the torso (they are pushed out of it later by as
     much)."""
     return body.torso_exit(wrists[:, None] + np.einsum(
-        "nij,nkj->nki", hands, candidates[:, _TORSO_COLUMNS])).max(axis=-1)
+        "nij,nkj->nki", hands, candidates[:, TORSO_COLUMNS])).max(axis=-1)
