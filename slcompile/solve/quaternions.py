@@ -33,6 +33,13 @@ def angles_between(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     return 2 * np.arccos(np.clip(dot, 0.0, 1.0))
 
 
+def matrix_angles(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """Rotation angles (radians) between rotation matrices a and b (..., 3, 3), elementwise
+    over the leading axes (broadcast): arccos((trace(a b^T) - 1) / 2)."""
+    cos = (np.einsum("...ij,...ij->...", np.asarray(a, float), np.asarray(b, float)) - 1) / 2
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
 def axis_angle_matrices(axes: ArrayLike, angles: ArrayLike) -> np.ndarray:
     """Rotation matrices (N, 3, 3) about ``axes`` (N, 3, normalised here) by ``angles``
     (N, radians), by Rodrigues' formula."""

@@ -26,6 +26,7 @@ from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientation
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.other_hand import touch_other_hand
+from slcompile.solve.quaternions import matrix_angles
 from slcompile.solve.samples import Sample
 from slcompile.solve.stroke_path import (
     chained_runs,
@@ -262,21 +263,14 @@ reading (the whole turn's error alone may favour a hand nearer overall but read 
 
 def _leeway_error(reached: np.ndarray, wanted: np.ndarray,
                   axes: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    """The turn error (:func:`_turn_error`) of the hands ``reached`` (..., n, 3, 3) with
+    """The turn error (:func:`.quaternions.matrix_angles`) of the hands ``reached`` (..., n, 3, 3) with
     ``READ_PENALTY`` for each of the palm normal and finger direction (``axes``, rest) off
     by more than ``READ_LIMIT``."""
-    error = _turn_error(reached, wanted)
+    error = matrix_angles(reached, wanted)
     for axis in axes:
         cos = np.einsum("...nij,j,nik,k->...n", reached, axis, wanted, axis)
         error = error + READ_PENALTY * (cos < np.cos(READ_LIMIT))
     return error
-
-
-def _turn_error(reached: np.ndarray, wanted: np.ndarray) -> np.ndarray:
-    """The angle (..., n) between the hand orientations the arm reached (..., n, 3, 3) and the
-    ones asked for (n, 3, 3)."""
-    cos = (np.einsum("...nij,nij->...n", reached, wanted) - 1) / 2
-    return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
 def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: np.ndarray,

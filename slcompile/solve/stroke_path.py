@@ -18,7 +18,7 @@ import numpy as np
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.quaternions import angles_between
+from slcompile.solve.quaternions import angles_between, matrix_angles
 from slcompile.solve.samples import Sample
 from slcompile.solve.touch import TORSO_COLUMNS, hand_point_table
 
@@ -194,12 +194,6 @@ been flipped over by the arm (:func:`unflipped_runs`; the dev dictionary measure
 degrees, and 30 beyond the turn the stroke asks for, worse)."""
 
 
-def _turn_degrees(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The angle between rotation matrices a and b, (n, 3, 3) each, in degrees."""
-    cos = (np.einsum("nij,nij->n", a, b) - 1) / 2
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-
-
 def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
                    followed: np.ndarray, anchors: np.ndarray, reached_hand: np.ndarray,
                    travels: np.ndarray, pivots: np.ndarray, wanted: np.ndarray,
@@ -221,14 +215,15 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     first = followed - 1 == anchors[followed]
     before = np.where(first[:, None, None], reached_hand[anchors[followed]],
                       solved.hand[np.maximum(rows - 1, 0)])
-    flipped = (_turn_degrees(solved.hand[rows], before) > STROKE_FLIP_DEGREES) & travels[followed]
+    moving = travels[followed]
+    flipped = (np.degrees(matrix_angles(solved.hand[rows], before)) > STROKE_FLIP_DEGREES) \
+        & moving
     if not flipped.any():
         return
     run = np.cumsum(first) - 1
     starts = np.flatnonzero(first)
     ends = np.append(starts[1:], len(rows))
     at, kept = [], []
-    moving = travels[followed]
     for r in np.unique(run[flipped]):   # the few runs that flip
         f = starts[r] + int(np.argmax(flipped[starts[r]:ends[r]]))
         # a sample that turns in place keeps its own turn
@@ -240,5 +235,5 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     again = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
                                   swivel=swivel[at], pronation=pronation[at]), side)
-    steady = _turn_degrees(again.hand, hand) <= STROKE_FLIP_DEGREES
+    steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))

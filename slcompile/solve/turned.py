@@ -16,6 +16,7 @@ import numpy as np
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve.quaternions import matrix_angles
 from slcompile.solve.touch import TORSO_COLUMNS, Touch, aim, touch_again, touch_miss
 
 TURNED_TOUCH_M = 0.012
@@ -90,7 +91,7 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
     rows = rows[retry]
     if not len(rows):
         return used, turns
-    off = _turned_from(solved.hand[rows], hands[rows])
+    off = matrix_angles(solved.hand[rows], hands[rows])
     current = miss[retry] + _sunk(body, solved.wrist[rows], solved.hand[rows],
                                   touch.candidates[rows]) + TURN_COST_M * off
     # each row with each turn that can leave its hand within reading of what is written
@@ -137,17 +138,11 @@ def _turn_score(body: BodyModel, solved: ArmRows, rows: np.ndarray, touch: Touch
     torso, and ``TURN_COST_M`` per radian the hand is off what is written; infinite where
     it is off by more than ``limit``."""
     miss = np.linalg.norm(touch_miss(solved, rows, touch, places, normals, gap), axis=-1)
-    off = _turned_from(solved.hand[rows], written)
+    off = matrix_angles(solved.hand[rows], written)
     score = miss + _sunk(body, solved.wrist[rows], solved.hand[rows], touch.candidates) \
         + TURN_COST_M * off
     # a hand turned further than the eye reads it as written only if it was so already
     return np.where(off > limit, np.inf, score)
-
-
-def _turned_from(reached: np.ndarray, written: np.ndarray) -> np.ndarray:
-    """The angle (n,) in radians between the hands as the arm turned them and as written."""
-    cos = (np.einsum("nij,nij->n", reached, written) - 1) / 2
-    return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
 def _sunk(body: BodyModel, wrists: np.ndarray, hands: np.ndarray, candidates: np.ndarray
