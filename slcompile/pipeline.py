@@ -21,7 +21,7 @@ from slcompile.ir.sign import Document, Entry, Punctuation, Sign
 from slcompile.lexicon.templates import load_templates
 from slcompile.resolve import SignKeyframes, load_keyframes, resolve
 from slcompile.solve.body import BodyModel
-from slcompile.solve.motion import MotionOptions, SolvedSign, solve_plans
+from slcompile.solve.motion import BATCH, MotionOptions, SolvedSign, solve_plans
 from slcompile.solve.sentence import sentence_clip
 from slcompile.syntax.lint import lint
 
@@ -66,8 +66,9 @@ copyreg.pickle(MappingProxyType, lambda proxy: (_read_only, (dict(proxy),)))
 
 TEXT_FORMATS = frozenset({"fsw", "swu"})
 """Input formats that hold running text: several signs there make a sentence."""
-PART_ENTRIES = 128
-"""Entries compiled together (a worker's share of work at a time; what is held at once)."""
+PART_ENTRIES = BATCH
+"""Entries compiled together (a worker's share of work at a time; what is held at once): one
+solver batch, so the signs solved together never depend on ``--jobs``."""
 AHEAD = 2
 """Parts under way per worker process."""
 

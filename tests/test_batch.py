@@ -27,6 +27,9 @@ from slcompile.errors import Span
 
 HELLO = "AS14c20S27106M518x529S14c20481x471S27106503x489"
 SLICE = 240
+CHUNK = ("--chunk-entries", "64")
+"""The slice in 4 tasks (the default chunk would make it one), so that --jobs 2 shares them,
+SIGTERM stops a run part-way and --resume keeps whole tasks."""
 CORRUPT = f"""<?xml version="1.0" encoding="UTF-8"?>
 <spml root="x" type="sgn" puddle="4">
 <entry id="1"><term>{HELLO}</term><term>hello</term></entry>
@@ -73,7 +76,7 @@ def dev_slice(tmp_path_factory) -> Path:
 def clean_run(dev_slice, tmp_path_factory) -> tuple[Path, list[dict]]:
     """The slice compiled with --jobs 1, uninterrupted."""
     folder = tmp_path_factory.mktemp("clean")
-    done = batch(str(dev_slice), "-o", str(folder / "out"), "--jobs", "1",
+    done = batch(str(dev_slice), "-o", str(folder / "out"), "--jobs", "1", *CHUNK,
                  "--report", str(folder / "report.jsonl"))
     assert done.returncode == 1, done.stderr  # the slice holds entries without a sign
     return folder / "out", read_report(folder / "report.jsonl")
@@ -99,7 +102,7 @@ def test_report_has_every_entry_once_in_order(clean_run):
 
 def test_jobs_do_not_change_the_bytes(clean_run, dev_slice, tmp_path):
     out, report = clean_run
-    done = batch(str(dev_slice), "-o", str(tmp_path / "out"), "--jobs", "2",
+    done = batch(str(dev_slice), "-o", str(tmp_path / "out"), "--jobs", "2", *CHUNK,
                  "--report", str(tmp_path / "report.jsonl"))
     assert done.returncode == 1, done.stderr
     assert outputs(tmp_path / "out") == outputs(out)
@@ -112,7 +115,7 @@ def test_sigterm_part_way_then_resume_gives_the_clean_bytes(clean_run, dev_slice
     out = tmp_path / "out"
     report = tmp_path / "report.jsonl"
     command = [sys.executable, "-m", "slcompile", "batch", str(dev_slice), "-o", str(out),
-               "--jobs", "2", "--report", str(report)]
+               "--jobs", "2", *CHUNK, "--report", str(report)]
     process = subprocess.Popen(command, env={**os.environ, "PYTHONPATH": str(REPO)},
                                stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
@@ -132,7 +135,7 @@ def test_sigterm_part_way_then_resume_gives_the_clean_bytes(clean_run, dev_slice
         assert outputs(out)[name] == (clean_run[0] / name).read_bytes()
 
     (out / ".00001-test-zero.glb.part").write_bytes(b"half a file")  # as SIGKILL leaves it
-    done = batch(str(dev_slice), "-o", str(out), "--jobs", "2", "--resume",
+    done = batch(str(dev_slice), "-o", str(out), "--jobs", "2", "--resume", *CHUNK,
                  "--report", str(report))
     assert done.returncode == 1, done.stderr
     assert outputs(out) == outputs(clean_run[0])
@@ -158,6 +161,10 @@ def test_resume_rebuilds_what_other_options_made(tmp_path):
     assert batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
                  "--report", str(tmp_path / "r.jsonl")).returncode == 0
     assert all(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+    # signs solved in other batches may differ in their last digits: made again
+    assert batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
+                 "--chunk-entries", "1", "--report", str(tmp_path / "r.jsonl")).returncode == 0
+    assert not any(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
 
 
 def test_corrupt_entries_among_good_ones(tmp_path):
@@ -199,7 +206,7 @@ def test_an_entry_file_is_the_entry_compiled_alone(tmp_path):
 def test_fail_fast_stops_and_reports_the_rest(tmp_path):
     source = tmp_path / "bad-first.fsw"
     source.write_text("M518x529S14c20481x471S27106503x889\n" + (HELLO + "\n") * 130)
-    done = batch(str(source), "-o", str(tmp_path / "out"), "--fail-fast", "--quiet",
+    done = batch(str(source), "-o", str(tmp_path / "out"), "--fail-fast", "--quiet", *CHUNK,
                  "--report", str(tmp_path / "r.jsonl"))
     assert done.returncode == 1 and "fail-fast" in done.stderr
     report = read_report(tmp_path / "r.jsonl")

@@ -87,8 +87,8 @@ def read_inputs(inputs: Iterable[str], fmt: str | None, max_bytes: int = DEFAULT
 def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_dir: Path, *,
               options, avatar, avatar_key: str, resume_run: bool = False,
               report: Path | None = None, bundle: bool = False,
-              bundle_entries: int = BUNDLE_ENTRIES, fail_fast: bool = False,
-              progress: TextIO | None = None, show_progress: bool = True) -> Summary:
+              bundle_entries: int = BUNDLE_ENTRIES, chunk_entries: int = CHUNK_ENTRIES,
+              fail_fast: bool = False, progress: TextIO | None = None, show_progress: bool = True) -> Summary:
     """Compile every entry of ``documents`` into ``out_dir`` (see the module docstring)."""
     started = time.monotonic()
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -101,16 +101,16 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
     settings = {"layout": LAYOUT, "avatar": avatar_key, "fps": options.fps,
                 "speed": options.speed, "left_handed": options.left_handed,
                 "sentence": options.sentence, "mesh": options.mesh if bundle else False,
-                "chunk": bundle_entries if bundle else CHUNK_ENTRIES}
+                "chunk": chunk_entries}
     job = Job(tuple(documents), tuple(texts), tuple(firsts), naming.digits_for(total), out_dir,
-              avatar, options, settings, resume_run)
+              avatar, options, settings, resume_run, chunk_entries)
     if not bundle:
         from slcompile.api import atomic_write
 
         atomic_write(out_dir / naming.AVATAR_FILE, avatar.emit(()).glb())
     writer = ReportWriter(report)
     tasks = []
-    for slot in _slots(documents, bundle, bundle_entries):
+    for slot in _slots(documents, bundle_entries if bundle else chunk_entries, bundle):
         if isinstance(slot, Task):
             tasks.append(slot)
         else:  # an input's own record, before its entries
@@ -157,10 +157,9 @@ def _run(job: Job, tasks: list[Task], writer: ReportWriter, meter: Progress, sto
     return stopped
 
 
-def _slots(documents: Sequence[Document], bundle: bool, bundle_entries: int):
+def _slots(documents: Sequence[Document], size: int, bundle: bool):
     """In input order, numbered: (number, [record]) for an input's own problems, and the
-    tasks, slices of each input's entries."""
-    size = bundle_entries if bundle else CHUNK_ENTRIES
+    tasks, slices of ``size`` of each input's entries."""
     index, part = 0, 0
     for number, document in enumerate(documents):
         record = _input_record(document)

@@ -1,7 +1,7 @@
 """One batch task, in a worker process or in the main one: compile a slice of entries and
 write each entry's .glb (or the slice's bundle) as soon as it is made.
 
-A task is a fixed slice of one input's entries (``CHUNK_ENTRIES``, or a bundle's part), the
+A task is a fixed slice of one input's entries (``--chunk-entries``, or a bundle's part), the
 same whatever ``--jobs`` is and whether the run is resumed, so that every output is made from
 the same batch of signs and is byte for byte the same.  Each entry's file is what compiling that
 entry alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
@@ -29,9 +29,10 @@ from slcompile.errors import Diagnostic
 from slcompile.ir.pose import Clip
 from slcompile.ir.sign import Document, Entry
 from slcompile.pipeline import unique_name
+from slcompile.solve.motion import BATCH
 
-CHUNK_ENTRIES = 64
-"""Entries compiled together (one solver batch) in a task, when not bundling."""
+CHUNK_ENTRIES = BATCH
+"""Entries compiled together (one solver batch) by default: a task, when not bundling."""
 
 
 class Task(NamedTuple):
@@ -59,6 +60,8 @@ class Job:
     settings: dict
     """What goes into every fingerprint besides the entries."""
     resume: bool
+    chunk_entries: int = CHUNK_ENTRIES
+    """Entries solved together (a task's entries, or a bundle's, this many at a time)."""
 
 
 _STATE: dict = {}
@@ -149,10 +152,11 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
     clips: list[Clip] = []
     taken: set[str] = set()
     cores, founds, unrealised_of, has_clips = [], [], [], []
-    for start in range(0, len(entries), CHUNK_ENTRIES):
-        for entry, (entry_clips, found) in zip(entries[start:start + CHUNK_ENTRIES],
+    chunk = job.chunk_entries
+    for start in range(0, len(entries), chunk):
+        for entry, (entry_clips, found) in zip(entries[start:start + chunk],
                                                _compile(job, document,
-                                                        entries[start:start + CHUNK_ENTRIES])):
+                                                        entries[start:start + chunk])):
             unrealised = _unrealised(job, entry, found)
             clips.extend(_bundle_names(entry_clips, taken))
             founds.append(list(found))

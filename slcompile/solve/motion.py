@@ -32,8 +32,10 @@ from slcompile.solve.samples import plan_samples
 
 __all__ = ["BATCH", "MotionOptions", "SolvedSign", "keyed_groups", "solve_plans"]
 
-BATCH = 128
-"""Plans solved together (measured: larger batches gain little and cost memory)."""
+BATCH = 512
+"""Plans solved together.  The solver's cost is mostly per call (about 700 calls a batch,
+whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512 takes
+about 20% less CPU than 128 and 18 MB more memory; 1,536 is slower again."""
 CLEARANCE_ROUNDS = 2
 """Rounds of via poses: the second checks the ways to and from the first round's vias."""
 
