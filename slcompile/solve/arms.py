@@ -367,6 +367,9 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
     pronation by two rounds of fixed-point iteration from no pronation (where every twist
     branch of a row and swivel is the same arm, worked out once)."""
     swivels, twists = np.asarray(SWIVELS), np.asarray(TWISTS)
+    if not len(rows):  # a batch whose rows are all free (or all fixed): nothing to work out
+        return {"psi": np.zeros(0), "theta": np.zeros(0), "q_sh": np.zeros((0, 4)),
+                "q_wr": np.zeros((0, 4)), "turn": np.zeros(0), "r_wrist": np.zeros((0, 3, 3))}
     turn, branch = swivels[candidate % len(SWIVELS)], twists[candidate // len(SWIVELS)]
     angle = g.sense * turn
     elbow_side = np.cos(angle)[:, None] * g.q[rows] + np.sin(angle)[:, None] * g.side_q[rows]
