@@ -111,6 +111,7 @@ class Skeleton:
     frames: Mapping[str, Mapping[str, str]]
     _by_name: Mapping[str, Joint] = field(init=False, repr=False, compare=False)
     _children: Mapping[str, tuple[str, ...]] = field(init=False, repr=False, compare=False)
+    _names: tuple[str, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         children: dict[str, list[str]] = {j.name: [] for j in self.joints}
@@ -120,6 +121,7 @@ class Skeleton:
         object.__setattr__(self, "_by_name", MappingProxyType({j.name: j for j in self.joints}))
         object.__setattr__(self, "_children",
                            MappingProxyType({k: tuple(v) for k, v in children.items()}))
+        object.__setattr__(self, "_names", tuple(j.name for j in self.joints))
 
     def __len__(self) -> int:
         return len(self.joints)
@@ -138,7 +140,8 @@ class Skeleton:
 
     @property
     def names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.joints)
+        """The joint names in topological order (for membership, ``name in skeleton``)."""
+        return self._names
 
     @property
     def root(self) -> Joint:

@@ -92,10 +92,10 @@ def face_tracks(plan: Plan, spans: list[tuple[int, int]], end: int, fps: float,
     for pose, _ in poses:
         w = weight[id(pose)][:, None]
         for joint, xyz in pose.joints:
-            if joint in skeleton.names:
+            if joint in skeleton:
                 angles[joint] = angles.get(joint, 0.0) + w * np.asarray(xyz, float)
         for bone, offset in pose.bones:
-            if bone in skeleton.names:
+            if bone in skeleton:
                 offsets[bone] = offsets.get(bone, 0.0) + w * np.asarray(offset, float)
     tracks: list[JointKeys] = []
     clamped = 0

@@ -29,7 +29,7 @@ def stroke_hand_point(body: BodyModel, side: str) -> np.ndarray:
     frame: the rest offsets of the metacarpal and the knuckle (no handshape turns them)."""
     prefix = "r_" if side == "right" else "l_"
     names = (prefix + "middle0", prefix + "middle1")
-    if not all(name in body.skeleton.names for name in names):
+    if not all(name in body.skeleton for name in names):
         return np.zeros(3)
     return np.sum([np.asarray(body.skeleton.offset(name), float) for name in names], axis=0)
 
