@@ -230,10 +230,11 @@ def prefix_positions(sign: Sign, indices: list[int]) -> list[int] | None:
     prefix: the k-th symbol of a key takes that key's k-th place.  None when the prefix does
     not list them all."""
     prefix = [s.key for s in sign.sequence]
+    symbols = sign.symbols  # built at each access
     seen: dict[str, int] = {}
     found = []
     for index in indices:
-        key = sign.symbols[index].key
+        key = symbols[index].key
         places = [i for i, k in enumerate(prefix) if k == key]
         k = seen.get(key, 0)
         if k >= len(places):

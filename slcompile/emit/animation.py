@@ -4,7 +4,8 @@ Owns how a :class:`~slcompile.ir.pose.Clip` is written (the contract's rules): a
 a channel per joint, channels in skeleton order (translation before rotation), identical time
 arrays shared, rotations as unit (x, y, z, w) with each key in the hemisphere of the one
 before, the clip's ``extras`` thawed into JSON with sorted keys.  The arrays go through an
-``add`` callable (the writer's: it stores them and returns accessor indices).
+``add`` callable (the writer's: it stores them and returns accessor indices) and, for the
+values of many joints at once, its ``add_each``.
 """
 
 from __future__ import annotations
@@ -22,9 +23,12 @@ _PATH_ORDER = {"translation": 0, "rotation": 1}
 
 Add = Callable[..., int]
 """``add(values, accessor_type=..., view=..., bounds=False) -> accessor index``."""
+AddEach = Callable[..., list[int]]
+"""``add_each(values, accessor_type=..., view=...) -> an accessor index per row of values``
+(J, K, ...), as ``add`` of each row would give (without bounds)."""
 
 
-def animation_of(clip: Clip, index: Mapping[str, int], add: Add) -> dict:
+def animation_of(clip: Clip, index: Mapping[str, int], add: Add, add_each: AddEach) -> dict:
     """The glTF animation object of ``clip`` over nodes ``index`` (joint name -> node)."""
     channels_of = []  # (node, path order, path, times accessor, output accessor, interpolation)
     for track in clip.tracks:
@@ -35,11 +39,11 @@ def animation_of(clip: Clip, index: Mapping[str, int], add: Add) -> dict:
         times = add(_times_f32(clip, track), accessor_type="SCALAR", view=INPUT_VIEW,
                     bounds=True)
         if isinstance(track, JointKeys):
-            outputs = _outputs(track.path, track.values, add)
+            outputs = _outputs(track.path, track.values, add_each)
         elif isinstance(track, TranslationTrack):
-            outputs = _outputs("translation", np.array(track.translations_m)[None], add)
+            outputs = _outputs("translation", np.array(track.translations_m)[None], add_each)
         else:
-            outputs = _outputs("rotation", np.array(track.rotations_wxyz)[None], add)
+            outputs = _outputs("rotation", np.array(track.rotations_wxyz)[None], add_each)
         for joint, output in zip(joints, outputs):
             channels_of.append((index[joint], _PATH_ORDER[track.path], track.path, times,
                                 output, track.interpolation))
@@ -60,18 +64,18 @@ def _times_f32(clip: Clip, track) -> np.ndarray:
     return times
 
 
-def _outputs(path: str, values: np.ndarray, add: Add) -> list[int]:
+def _outputs(path: str, values: np.ndarray, add_each: AddEach) -> list[int]:
     """One output accessor per joint of ``values`` (J, K, 3 or 4): translations as they are,
     rotations (w, x, y, z) as unit (x, y, z, w), each key in the hemisphere of the one before
     (the same rotations)."""
     if path == "translation":
-        return [add(v, accessor_type="VEC3", view=OUTPUT_VIEW) for v in values]
+        return add_each(values, accessor_type="VEC3", view=OUTPUT_VIEW)
     q = values / np.linalg.norm(values, axis=-1, keepdims=True)
     flips = np.concatenate([np.zeros((len(q), 1), bool),
                             np.sum(q[:, 1:] * q[:, :-1], axis=-1) < 0], axis=1)
     q = q * np.where(np.logical_xor.accumulate(flips, axis=1), -1.0, 1.0)[..., None]
     q_xyzw = np.ascontiguousarray(q[..., [1, 2, 3, 0]], dtype="<f4")  # as stored, at once
-    return [add(v, accessor_type="VEC4", view=OUTPUT_VIEW) for v in q_xyzw]
+    return add_each(q_xyzw, accessor_type="VEC4", view=OUTPUT_VIEW)
 
 
 def thaw(value: Any) -> Any:

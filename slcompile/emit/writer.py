@@ -24,6 +24,8 @@ import struct
 import tempfile
 from typing import Any, BinaryIO, Mapping
 
+import numpy as np
+
 from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, animation_of
 from slcompile.emit.buffers import ALIGNMENT, FLOAT, bounds_of, pack
 from slcompile.ir.pose import Clip, ClipError
@@ -142,7 +144,16 @@ class GltfWriter:
         sizes = {view: store.size for view, store in self._views.items()}
 
         def add(values, *, accessor_type: str, view: str, bounds: bool = False) -> int:
-            typed = pack(values, accessor_type, FLOAT)
+            return stage(pack(values, accessor_type, FLOAT), accessor_type, view, bounds)
+
+        def add_each(values, *, accessor_type: str, view: str) -> list[int]:
+            # one accessor per row of values (J, K, ...), packed at once
+            rows = np.asarray(values)
+            typed = pack(rows.reshape((-1,) + rows.shape[2:]), accessor_type, FLOAT)
+            return [stage(row, accessor_type, view, False)
+                    for row in typed.reshape(rows.shape)]
+
+        def stage(typed, accessor_type: str, view: str, bounds: bool) -> int:
             data = typed.tobytes()
             key = hashlib.blake2b(data, digest_size=16, person=view.encode()[:16]).digest() \
                 + accessor_type.encode() + bytes([bounds])
@@ -161,7 +172,7 @@ class GltfWriter:
             staged_keys[key] = number
             return number
 
-        animation = animation_of(clip, self._index, add)
+        animation = animation_of(clip, self._index, add, add_each)
         for view, padded, _ in staged:
             self._views[view].append(padded)
         self._accessors.extend([accessor for _, _, accessor in staged])
