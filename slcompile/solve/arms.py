@@ -193,6 +193,11 @@ def solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nda
     """
     targets = np.asarray(targets, dtype=float).reshape(-1, 3)
     hands = np.asarray(hands, dtype=float).reshape(-1, 3, 3)
+    if not len(targets):
+        prefix = _side_prefix(side)
+        return ArmBatch(rotations={prefix + n: np.zeros((0, 4)) for n in ARM_JOINTS},
+                        clamped=np.zeros(0, int), wrist=np.zeros((0, 3)),
+                        hand=np.zeros((0, 3, 3)), pronation=np.zeros(0), swivel=np.zeros(0, int))
     if base is None and len(targets) > 1:
         # the same target and hand asked for more than once (a hand that keeps its pose, a
         # repeated stroke) is solved once: each row's solution depends on that row alone
