@@ -100,6 +100,21 @@ class PoseInterpolator:
             self._seen[key] = found
         return found
 
+    def remember(self, poses: np.ndarray) -> None:
+        """Work out the Euler angles of many poses (N, J, 4) at once, for the transitions
+        (:meth:`keys_needed`, :meth:`between`) that start or end at them."""
+        poses = np.asarray(poses, float)
+        fresh = {pose.tobytes(): pose for pose in poses if pose.tobytes() not in self._seen}
+        if not fresh or len(fresh) > MEMO_POSES:
+            return
+        if len(self._seen) + len(fresh) > MEMO_POSES:
+            self._seen.clear()
+        stacked = np.stack(list(fresh.values()))
+        angles = {order: self._angles(order, stacked[:, index])
+                  for order, index in self._groups.items() if order is not None}
+        for row, key in enumerate(fresh):
+            self._seen[key] = {order: found[row] for order, found in angles.items()}
+
     def keys_needed(self, start: np.ndarray, end: np.ndarray) -> int:
         """How many intervals the way from ``start`` to ``end`` needs so that a viewer's slerp
         between neighbouring keys stays within the limits: a slerp leaves a joint's Euler box

@@ -63,6 +63,7 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
         ends = np.array([full[n][spans[n][1]] for n in range(len(signs) - 1)])
         starts = np.array([full[n][spans[n][0]] for n in range(1, len(signs))])
         wrists = _wrists(body, joints, np.concatenate([ends, starts]))
+        between.remember(np.concatenate([ends, starts]))
         travels[1:] = np.linalg.norm(wrists[:len(ends)] - wrists[len(ends):],
                                      axis=-1).max(axis=-1)
     for number, sign in enumerate(signs):
