@@ -86,6 +86,20 @@ def test_interpolation_and_the_viewers_slerp_stay_within_the_limits(a, b):
             assert np.degrees(angles_between(clamped[joint], poses)).max() < 0.5
 
 
+@settings(max_examples=10)
+@given(st.lists(limited, min_size=2, max_size=6))
+def test_poses_remembered_together_give_the_transitions_worked_out_alone(fractions):
+    poses = np.array([pose_from(f) for f in fractions])
+    alone, together = PoseInterpolator(SKELETON, ARM), PoseInterpolator(SKELETON, ARM)
+    together.remember(poses)
+    for start, end in zip(poses[:-1], poses[1:]):
+        n = alone.keys_needed(start, end)
+        assert together.keys_needed(start, end) == n
+        steps = np.arange(1, n) / n
+        assert np.allclose(together.between(start, end, steps),
+                           alone.between(start, end, steps), rtol=0, atol=1e-12)
+
+
 def test_minimum_jerk_rises_and_falls():
     t = np.linspace(0, 1, 101)
     s = minimum_jerk(t)
