@@ -14,7 +14,7 @@ their own times (:mod:`.face`).  Joint limits are applied inside the solvers onl
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -36,6 +36,10 @@ BATCH = 512
 """Plans solved together.  The solver's cost is mostly per call (about 700 calls a batch,
 whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512 takes
 about 20% less CPU than 128 and 18 MB more memory; 1,536 is slower again."""
+DENSIFY_SIGNS = 128
+"""Signs densified, or checked for the torso between keys, in one call: densified keys and
+followed paths are many (every joint, float64), so a whole batch at once would hold about
+100 MB more at its peak; at 128 the calls still cost little."""
 CLEARANCE_ROUNDS = 2
 """Rounds of via poses: the second checks the ways to and from the first round's vias."""
 
@@ -88,10 +92,12 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
         samples = {(i, side): plan_samples(plan, side) for i, plan in enumerate(chunk)
                    for side in plan.hands}
         solved = solve_samples(samples, body)
-        laid = _cleared([lay_out(plan, i, samples, solved, body, options)
-                         for i, plan in enumerate(chunk)], body, options)
-        done.extend(_finish(*_slowed(sign, *keys), body, options)
-                    for sign, keys in zip(laid, _densified(laid, options.fps)))
+        laid = [lay_out(plan, i, samples, solved, body, options) for i, plan in enumerate(chunk)]
+        del samples, solved  # laid out: what a batch holds at its peak is its keys
+        laid = _cleared(laid, body, options)
+        for i, keys in enumerate(_densified(laid, options.fps)):
+            done.append(_finish(*_slowed(laid[i], *keys), body, options))
+            laid[i] = None  # finished (the densifying never looks back)
     return done
 
 
@@ -100,8 +106,8 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
 
 def _cleared(laid: list[Laid], body: BodyModel, options: MotionOptions) -> list[Laid]:
     """The signs with via poses where a hand would pass through the torso between two keys
-    (:meth:`TorsoClearance.vias`), the signs over the same joints checked in one call; the
-    signs given vias are checked again (the ways to and from each via), up to
+    (:meth:`TorsoClearance.vias`), up to ``DENSIFY_SIGNS`` signs over the same joints checked
+    in one call (the paths followed are many); the signs given vias are checked again (the ways to and from each via), up to
     ``CLEARANCE_ROUNDS`` rounds."""
     laid = list(laid)
     pending = range(len(laid))
@@ -111,7 +117,8 @@ def _cleared(laid: list[Laid], body: BodyModel, options: MotionOptions) -> list[
             if laid[i].joints:
                 groups.setdefault(id(laid[i].between), []).append(i)
         changed = []
-        for members in groups.values():
+        for members in (members[start:start + DENSIFY_SIGNS] for members in groups.values()
+                        for start in range(0, len(members), DENSIFY_SIGNS)):
             joints = laid[members[0]].joints
             clearance = body.memo(("clearance", joints),
                                   lambda: TorsoClearance(body.skeleton, joints))
@@ -215,48 +222,58 @@ def _turn_frames(a: np.ndarray, b: np.ndarray, fps: float) -> float:
 
 
 def _densified(laid: list[Laid], fps: float
-               ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """Every sign's keys densified (:meth:`PoseInterpolator.densify`; transitions eased),
-    the signs over the same joints in one call: their keys end to end, nothing inserted
-    between one sign's last key and the next one's first; and per interval the frames it
-    must be longer for no joint to turn faster than ``timing.PEAK_DEGREES_S`` along the way
-    the densified keys take (``timing.EASE_PEAK_FACTOR`` more for a transition; see
-    :func:`_slowed`)."""
-    done: list = [None] * len(laid)
+               ) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Every sign's keys densified (:meth:`PoseInterpolator.densify`; transitions eased), in
+    order, up to ``DENSIFY_SIGNS`` signs over the same joints in one call (their keys end to
+    end, nothing inserted between one sign's last key and the next one's first; a bounded
+    call, as densified keys are many); and per interval the frames it must be longer for no
+    joint to turn faster than ``timing.PEAK_DEGREES_S`` along the way the densified keys take
+    (``timing.EASE_PEAK_FACTOR`` more for a transition; see :func:`_slowed`)."""
     groups: dict[int, list[int]] = {}
     for i, sign in enumerate(laid):
         groups.setdefault(id(sign.between), []).append(i)
-    least = len(timing.EASE_FRACTIONS) + 1
+    chunks: dict[int, list[int]] = {}  # sign -> the signs densified with it
     for members in groups.values():
-        between = laid[members[0]].between
-        if not between.joints:
-            for i in members:
-                done[i] = (laid[i].keys, laid[i].frames, np.arange(len(laid[i].keys)),
-                           np.zeros(len(laid[i].eased)))
-            continue
-        keys = np.concatenate([laid[i].keys for i in members])
-        frames = np.concatenate([laid[i].frames for i in members])
-        eased = np.concatenate([np.append(laid[i].eased, False) for i in members])[:-1]
-        cut = np.concatenate([np.append(np.zeros(len(laid[i].eased), bool), True)
-                              for i in members])[:-1]
-        dense, dense_frames, where = between.densify(keys, frames, eased, least=least,
-                                                     cut=cut)
-        # each interval's way: its densified steps' largest joint turns added up (a bound on
-        # every joint's own way; one arc cosine per step, not per joint)
-        nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
-        turned = np.concatenate([[0.0], np.cumsum(2 * np.arccos(np.clip(nearest, 0.0, 1.0)))])
-        way = np.degrees(turned[where[1:]] - turned[where[:-1]])
-        needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
-        added = np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
-        start = 0
-        for i in members:
-            count = len(laid[i].keys)
-            first, last = where[start], where[start + count - 1]
-            done[i] = (dense[first:last + 1], dense_frames[first:last + 1],
-                       where[start:start + count] - first,
-                       np.maximum(added[start:start + count - 1], 0.0))
-            start += count
-    return done
+        for start in range(0, len(members), DENSIFY_SIGNS):
+            chunk = members[start:start + DENSIFY_SIGNS]
+            for i in chunk:
+                chunks[i] = chunk
+    done: dict[int, tuple] = {}
+    for i in range(len(laid)):
+        if i not in done:
+            done.update(_densify_together(laid, chunks[i], fps))
+        yield done.pop(i)
+
+
+def _densify_together(laid: list[Laid], members: list[int], fps: float) -> dict[int, tuple]:
+    """:func:`_densified` of the signs ``members`` (over the same joints), by sign."""
+    between = laid[members[0]].between
+    if not between.joints:
+        return {i: (laid[i].keys, laid[i].frames, np.arange(len(laid[i].keys)),
+                    np.zeros(len(laid[i].eased))) for i in members}
+    least = len(timing.EASE_FRACTIONS) + 1
+    keys = np.concatenate([laid[i].keys for i in members])
+    frames = np.concatenate([laid[i].frames for i in members])
+    eased = np.concatenate([np.append(laid[i].eased, False) for i in members])[:-1]
+    cut = np.concatenate([np.append(np.zeros(len(laid[i].eased), bool), True)
+                          for i in members])[:-1]
+    dense, dense_frames, where = between.densify(keys, frames, eased, least=least, cut=cut)
+    # each interval's way: its densified steps' largest joint turns added up (a bound on
+    # every joint's own way; one arc cosine per step, not per joint)
+    nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
+    turned = np.concatenate([[0.0], np.cumsum(2 * np.arccos(np.clip(nearest, 0.0, 1.0)))])
+    way = np.degrees(turned[where[1:]] - turned[where[:-1]])
+    needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
+    added = np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
+    out, start = {}, 0
+    for i in members:
+        count = len(laid[i].keys)
+        first, last = where[start], where[start + count - 1]
+        out[i] = (dense[first:last + 1], dense_frames[first:last + 1],
+                  where[start:start + count] - first,
+                  np.maximum(added[start:start + count - 1], 0.0))
+        start += count
+    return out
 
 
 def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.ndarray,
