@@ -25,17 +25,23 @@ def test_penalty_only_for_the_axes_turned_past_reading(side):
     finger, palm = hand_axes(SKELETON, side)
     across = np.cross(finger, palm)
     wanted = _about(across, 20.0)[None]
-    cases = [  # (turn, degrees, how many axes past READ_LIMIT)
-        (finger, 0.0, 0),
-        (finger, 30.0, 0),   # the palm turns 30 degrees about the fingers: read as written
-        (finger, 44.0, 1),   # the palm 44 degrees off, the fingers unmoved
-        (palm, 44.0, 1),     # the fingers 44 degrees off, the palm unmoved
-        (across, 44.0, 2),   # both off
+    finger_penalty, palm_penalty = READ_PENALTY
+    cases = [  # (turn, degrees, penalty for the axes past READ_LIMIT)
+        (finger, 0.0, 0.0),
+        (finger, 30.0, 0.0),   # the palm turns 30 degrees about the fingers: read as written
+        (finger, 44.5, palm_penalty),    # the palm 44.5 degrees off, the fingers unmoved
+        (palm, 44.5, finger_penalty),    # the fingers 44.5 degrees off, the palm unmoved
+        (across, 44.5, finger_penalty + palm_penalty),   # both off
     ]
-    for axis, degrees, past in cases:
+    for axis, degrees, penalty in cases:
         reached = (wanted[0] @ _about(axis, degrees))[None]  # turned in the hand's frame
         error = _leeway_error(reached, wanted, (finger, palm))
-        assert error == pytest.approx([np.radians(degrees) + READ_PENALTY * past], abs=1e-6)
+        assert error == pytest.approx([np.radians(degrees) + penalty], abs=1e-6)
+
+
+def test_a_finger_direction_past_reading_costs_more_than_a_palm():
+    finger_penalty, palm_penalty = READ_PENALTY
+    assert finger_penalty > palm_penalty > 0
 
 
 def test_batched_over_moves():
@@ -44,6 +50,6 @@ def test_batched_over_moves():
     reached = np.stack([wanted, np.stack([_about(finger, 50.0), np.eye(3)])])  # (moves, n)
     error = _leeway_error(reached, wanted, (finger, palm))
     assert error.shape == (2, 2)
-    assert error[1, 0] == pytest.approx(np.radians(50.0) + READ_PENALTY)
+    assert error[1, 0] == pytest.approx(np.radians(50.0) + READ_PENALTY[1])  # the palm off
     assert error[0, 0] == error[1, 1] == pytest.approx(0.0, abs=1e-6)
     assert np.degrees(READ_LIMIT) < 45.0

@@ -60,7 +60,9 @@ def test_the_wider_search_never_leaves_a_hand_farther(monkeypatch, side):
 
     def score(batch):
         finger, palm = np.radians(axes_degrees(side, batch.hand, hands)).T
-        return np.maximum(finger, palm) + arms.LESSER_AXIS_WEIGHT * np.minimum(finger, palm)
+        return (np.maximum(finger, palm) + arms.LESSER_AXIS_WEIGHT * np.minimum(finger, palm)
+                + arms.UNREAD_COST[0] * (finger > arms.READ_LIMIT)
+                + arms.UNREAD_COST[1] * (palm > arms.READ_LIMIT))
 
     both = (np.linalg.norm(wider.wrist - targets, axis=1) < 1e-6) & (
         np.linalg.norm(first.wrist - targets, axis=1) < 1e-6)
@@ -80,6 +82,29 @@ def test_the_axes_error_counts_the_larger_axis_and_half_the_smaller():
         pytest.approx([30.0])
     assert np.degrees(arms._axes_error(identity, across, (finger, palm))) == \
         pytest.approx([30.0 * (1 + arms.LESSER_AXIS_WEIGHT)])
+
+
+def test_an_axis_past_reading_costs_its_unread_cost():
+    finger, palm = hand_axes(SKELETON, "right")
+    identity = np.eye(3)[None]
+    across = np.cross(finger, palm)
+    near = np.radians(43.5)  # the fingers and palm within READ_LIMIT, then just past it
+    within = arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near)[None],
+                              (finger, palm))
+    past = arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near + np.radians(1))[None],
+                            (finger, palm))
+    assert past - within == pytest.approx(np.radians(1) + arms.UNREAD_COST[0], abs=1e-6)
+    palm_past = arms._axes_error(identity,
+                                 q_wxyz_from_axis_angle(finger, near + np.radians(1))[None],
+                                 (finger, palm))
+    assert palm_past - within == pytest.approx(np.radians(1) + arms.UNREAD_COST[1], abs=1e-6)
+    # both axes within reading beat both just past it by both costs
+    both = arms._axes_error(identity, q_wxyz_from_axis_angle(across, near)[None],
+                            (finger, palm))
+    neither = arms._axes_error(identity,
+                               q_wxyz_from_axis_angle(across, near + np.radians(1))[None],
+                               (finger, palm))
+    assert neither > both + sum(arms.UNREAD_COST) - 0.1
 
 
 def test_a_further_twisted_candidate_keeps_the_forearm_turning_smoothly():

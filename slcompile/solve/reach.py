@@ -24,6 +24,7 @@ import numpy as np
 from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
+from slcompile.solve.arms import READ_LIMIT as ARM_READ_LIMIT
 from slcompile.solve.body import BodyModel
 from slcompile.solve.other_hand import touch_other_hand
 from slcompile.solve.quaternions import matrix_angles
@@ -250,26 +251,30 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
     return chosen
 
 
-READ_LIMIT = np.radians(42.0)
+READ_LIMIT = ARM_READ_LIMIT
 """How far a hold's palm normal or finger direction may be off what is written and still be
-read as written with a little margin (a reader takes either within 45 degrees)."""
+read as written (the arm solver's limit: a reader takes either within 45 degrees)."""
 
 
-READ_PENALTY = 0.5
-"""Radians of error a hold's palm normal or finger direction past ``READ_LIMIT`` adds in
-:func:`_leeway`: a move of up to about 16 cm more is worth it that brings one back within
-reading (the whole turn's error alone may favour a hand nearer overall but read wrongly)."""
+READ_PENALTY = (2.0, 1.0)
+"""Radians of error a hold's finger direction, and its palm normal, past ``READ_LIMIT`` adds
+in :func:`_leeway`: any of its moves (``LEEWAY_COST`` x at most 11 cm) is worth it that
+brings one back within reading (the whole turn's error alone may favour a hand nearer
+overall but read wrongly), and one that reads the fingers beats one that reads the palm.  The
+fingers count double, as in the arm solver's score (measured on 1,500 dev signs with the arm
+solver's ``UNREAD_COST``, in a trial with more twist branches: 13 more finger directions read
+than with the former (0.5, 0.5) past 42 degrees, one more palm)."""
 
 
 def _leeway_error(reached: np.ndarray, wanted: np.ndarray,
                   axes: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """The turn error (:func:`.quaternions.matrix_angles`) of the hands ``reached`` (..., n, 3, 3) with
-    ``READ_PENALTY`` for each of the palm normal and finger direction (``axes``, rest) off
-    by more than ``READ_LIMIT``."""
+    ``READ_PENALTY`` for each of the finger direction and palm normal (``axes``, rest, in
+    that order) off by more than ``READ_LIMIT``."""
     error = matrix_angles(reached, wanted)
-    for axis in axes:
+    for axis, penalty in zip(axes, READ_PENALTY):
         cos = np.einsum("...nij,j,nik,k->...n", reached, axis, wanted, axis)
-        error = error + READ_PENALTY * (cos < np.cos(READ_LIMIT))
+        error = error + penalty * (cos < np.cos(READ_LIMIT))
     return error
 
 
