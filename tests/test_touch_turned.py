@@ -70,9 +70,10 @@ def test_the_turns_are_rotations_about_the_body_s_axes_both_ways():
 
 
 def test_a_flat_hand_laid_on_the_chest_fingers_forward_turns_to_reach_it():
-    # palm down, fingers forward and to the signer's right (ORDINARY, dev dictionary), on the
-    # right of the chest: with the hand as written the arm cannot bring any of its points there
-    rows = [_row("r_chest", (0.0, -1.0, 0.0), (-0.7071, 0.0, 0.7071))]
+    # palm down, fingers forward and across to the signer's left, on the right of the chest:
+    # with the hand as written the arm cannot bring any of its points there (ORDINARY's hand,
+    # fingers forward and to the right, it now can: the arm's score reads each axis)
+    rows = [_row("r_chest", (0.0, -1.0, 0.0), (0.7071, 0.0, 0.7071))]
     solved, targets, hands, touch, places, normals, contact = _touched(rows)
     before = _miss(solved, touch, places, normals)
     assert before[0] > TURNED_TOUCH_M
