@@ -100,6 +100,21 @@ def test_poses_remembered_together_give_the_transitions_worked_out_alone(fractio
                            alone.between(start, end, steps), rtol=0, atol=1e-12)
 
 
+def test_the_viewers_slerp_stays_within_the_limits_across_gimbal_lock():
+    # two keys of dev dictionary BUSINESSMAN's right shoulder (zxy) on its way from rest to
+    # its first hold, 3 degrees apart across x = -90: the slerp between them swung z 15
+    # degrees, 11.5 out of its range
+    order = SKELETON.limits_of("r_shoulder").order
+    ends = quaternion_from_euler(np.radians([[-3.54, -88.4, 83.94], [-3.67, -91.45, 86.85]]),
+                                 order)
+    between = PoseInterpolator(SKELETON, ("r_shoulder",))
+    dense, _, _ = between.densify(ends[:, None], np.array([0.0, 1.0]))
+    middles = slerp(dense[:-1, 0], dense[1:, 0], 0.5)
+    for poses in (dense[:, 0], middles):
+        clamped, _ = apply_limits({"r_shoulder": poses}, SKELETON)
+        assert np.degrees(angles_between(clamped["r_shoulder"], poses)).max() < 0.5
+
+
 def test_minimum_jerk_rises_and_falls():
     t = np.linspace(0, 1, 101)
     s = minimum_jerk(t)

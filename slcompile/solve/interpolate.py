@@ -32,6 +32,11 @@ checks it (the conformance judge's tolerance is 0.5 degrees)."""
 FEWER_STEPS = (0.0, 0.25, 0.5)
 """Shares of the bound's step count tried, in turn, before the bound is used (measured on
 the dev dictionary: 40% fewer keys, the same plausibility)."""
+LOCK_NEARNESS = np.sin(np.radians(10.0))
+"""The cosine of the middle angle at an end of an interval below which its slerps are
+checked, not bounded (as are those of an interval whose middle angle crosses the lock)."""
+LOCK_DOUBLINGS = 4
+"""Times the steps of an interval near gimbal lock are doubled while its slerps leave the box."""
 SLERP_PRODUCT = 0.02
 """Largest product of two Euler-angle changes (radians squared) between neighbouring keys:
 the slerp between them strays from the limits' box by about an eighth of it (measured: 0.127
@@ -190,6 +195,7 @@ class PoseInterpolator:
             if len(trial):
                 inside = self._slerps_inside(angles, coupled, trial, fewer, eased[trial])
                 needed[trial[inside]] = fewer[inside]
+        self._steps_near_lock(angles, coupled, needed, eased, cut)
         if needed.max() <= 1:
             return keys, times, np.arange(len(keys))
         # every inserted key: the pair it falls in and its fraction of the way
@@ -226,6 +232,30 @@ class PoseInterpolator:
         out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         return out_keys, out_times, positions
 
+
+    def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
+                         eased: np.ndarray, cut: np.ndarray | None) -> None:
+        """Near gimbal lock the bound fails (a slerp a degree long can swing the first and
+        last angles by ten): there (at an end, or crossing it) every interval's slerps are
+        checked and its steps doubled,
+        up to ``LOCK_DOUBLINGS`` times, until they stay inside (``needed`` is changed)."""
+        near, checked = np.zeros(len(needed), bool), {}
+        for order, found in angles.items():
+            middle = found[:, :, 1]  # (K, J)
+            nearness = np.abs(np.cos(middle))
+            crosses = (np.abs(middle[:-1]) - np.pi / 2) * (np.abs(middle[1:]) - np.pi / 2) < 0
+            lock = crosses | (np.minimum(nearness[:-1], nearness[1:]) < LOCK_NEARNESS)
+            checked[order] = np.where(lock, np.inf, coupled[order])
+            near |= lock.any(axis=1)
+        if cut is not None:
+            near &= ~np.asarray(cut, bool)
+        pairs = np.flatnonzero(near)
+        for _ in range(LOCK_DOUBLINGS):
+            if not len(pairs):
+                return
+            inside = self._slerps_inside(angles, checked, pairs, needed[pairs], eased[pairs])
+            pairs = pairs[~inside]
+            needed[pairs] *= 2
 
     def _slerps_inside(self, angles: dict, coupled: dict, pairs: np.ndarray,
                        counts: np.ndarray, eased: np.ndarray) -> np.ndarray:
