@@ -211,6 +211,30 @@ def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
     return site
 
 
+FACE_FROM_THE_SIDE = frozenset({"forehead", "nose", "mouth", "chin"})
+"""Sites on the middle of the face that a hand written beside the head circle touches on its
+own side of the face, from that side (:func:`side_of_touch`)."""
+
+
+def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str) -> str | None:
+    """The site a hand touches for a contact read at ``site`` when the hand is written beside
+    the (nearest) head circle, left or right of it and not below: the side of a middle face
+    site (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...; page sides, as
+    the contact star is read).  Hands are written at the position of contact (SignSpelling
+    Rule 1): MOTHER and FATHER, the hand drawn beside the face, touch the chin or forehead
+    with the thumb from that side, the hand beside the face, not in front of it.  None for
+    any other hand or site: the reading's site is touched as it is."""
+    heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
+    if site not in FACE_FROM_THE_SIDE or not heads:
+        return None
+    frame = near_head(_head_frame(heads[0], (), heads), hand.centre)
+    sides = _written_sides(hand.centre, frame, False)
+    beside = sorted(sides & {"left", "right"})
+    if "below" in sides or not beside:
+        return None
+    return f"{beside[0][0]}_{site}_side"
+
+
 def _shift(position, dx_units: float, dy_units: float, forward: float):
     """Move a body point by a page offset (right on the page = -X, down = -Y) and forward."""
     return (round(position[0] - dx_units * METRES_PER_UNIT, 4),

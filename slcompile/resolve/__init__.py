@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from slcompile.ir.phonology import Articulator, HandConfiguration, Reading, Segment, Side
+from slcompile.analyse.placement import side_of_touch
+from slcompile.ir.phonology import (Articulator, Contact, HandConfiguration, Reading, Segment,
+                                    Side)
 from slcompile.ir.plan import FacePose, HandKey, HandPhase, Phase, Plan, Stroke
 from slcompile.ir.sign import Sign
 from slcompile.syntax.fsw import compose_sign
@@ -79,7 +81,7 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int) -> list[
     assert first.hand is not None and first.location is not None
     config = first.hand
     site, offset = _site_offset(first.location.site, first.location.target, sites)
-    key = _key(config, site, offset, first.contact)
+    key = _key(config, site, offset, _touched(sign, first))
     phases: list[HandPhase] = []
     for step in range(steps):
         here = by_step.get(step, [])
@@ -104,9 +106,21 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int) -> list[
                 site, offset = _site_offset(hold.location.site, hold.location.target, sites)
             else:
                 site, offset = key.site, key.offset
-            key = _key(config, site, offset, hold.contact)
+            key = _key(config, site, offset, _touched(sign, hold))
         phases.append(HandPhase(key=key, symbols=symbols))
     return phases
+
+
+def _touched(sign: Sign, segment: Segment) -> Contact | None:
+    """The segment's contact, touching the side of a middle face site from the side of the
+    head its hand is written on (:func:`slcompile.analyse.placement.side_of_touch`) where the
+    body has that site: the reading names the site written, the plan where the hand lands."""
+    contact = segment.contact
+    hands = [sign.symbols[i] for i in segment.symbols if sign.symbols[i].kind == "hand"]
+    if contact is None or not hands:
+        return contact
+    side_site = side_of_touch(sign.symbols, hands[0], contact.site)
+    return replace(contact, site=side_site) if side_site in load_sites() else contact
 
 
 def _combine(strokes: list[Stroke]) -> Stroke:

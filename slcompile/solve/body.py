@@ -58,9 +58,13 @@ class BodyModel:
         return self._sites[name]
 
     def outward(self, name: str) -> np.ndarray:
-        """The direction out of the body at a site: along the site's offset from its joint
-        (forward where the site sits on the joint itself)."""
-        offset = np.asarray(load_sites()[name].offset, float)
+        """The direction out of the body at a site: the site's own ``outward`` where
+        ``lexicon/sites.tsv`` gives one, else along its offset from its joint (forward where
+        the site sits on the joint itself)."""
+        site = load_sites()[name]
+        if site.outward is not None:
+            return np.asarray(site.outward, float)
+        offset = np.asarray(site.offset, float)
         norm = np.linalg.norm(offset)
         return offset / norm if norm > 1e-6 else np.array([0.0, 0.0, 1.0])
 
