@@ -43,6 +43,17 @@ def test_a_hand_written_beside_the_head_touches_the_forehead_on_its_side():
     assert contact_site(FATHER) == "r_forehead_side"
 
 
+CUSTODY = "M545x585S2ff00482x483S14c20518x473S20500511x512S15d5a490x550S20340497x570S28a0d516x555"
+"""The open hand written right of the circle, the star at the right cheek (sgn4 CUSTODY)."""
+
+
+def test_a_hand_written_beside_the_head_touches_its_own_cheek_from_the_side():
+    assert contact_site(CUSTODY) == "r_cheek_side"
+    body = BodyModel(load_skeleton())
+    assert body.outward("r_cheek_side")[0] < -0.3 and body.outward("l_cheek_side")[0] > 0.3
+    assert load_sites()["r_cheek_side"].position == load_sites()["r_cheek"].position
+
+
 def test_a_hand_written_below_the_head_still_touches_under_the_chin():
     assert contact_site(CHIN_BELOW) == "under_chin"
 

@@ -19,6 +19,9 @@ circle, the shoulder line, or (with neither written) neutral signing space.
   (a star written beside a hand below-right of the head: SAY, BIRTHDAY); and a contact of a hand
   written below the head circle on the face (nose, cheeks, mouth, chin) touches it from below,
   under the chin, where the hand is drawn (THANK-YOU, DENY, CUTE).
+* **Touching from the side.** For the plan (not the reading, which keeps the site written), a
+  hand written beside the head circle touches a middle face site on its own side, and its own
+  side's cheek, from that side (:func:`side_of_touch`: MOTHER, FATHER, CUSTODY).
 * **Trunk.** With no head but a shoulder line (trunk group, S36d-S375), offsets are read from the
   line's centre, which stands for the middle of the shoulders.
 * **Neutral.** With neither, the hands are in neutral space in front of the lower chest; their
@@ -215,23 +218,31 @@ FACE_FROM_THE_SIDE = frozenset({"forehead", "nose", "mouth", "chin"})
 """Sites on the middle of the face that a hand written beside the head circle touches on its
 own side of the face, from that side (:func:`side_of_touch`)."""
 
+CHEEKS = {"r_cheek": "right", "l_cheek": "left"}
+"""The cheeks, and the page side of the head circle a hand is written on to touch one from the
+side (:func:`side_of_touch`)."""
+
 
 def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str) -> str | None:
     """The site a hand touches for a contact read at ``site`` when the hand is written beside
     the (nearest) head circle, left or right of it and not below: the side of a middle face
-    site (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...; page sides, as
-    the contact star is read).  Hands are written at the position of contact (SignSpelling
-    Rule 1): MOTHER and FATHER, the hand drawn beside the face, touch the chin or forehead
-    with the thumb from that side, the hand beside the face, not in front of it.  None for
-    any other hand or site: the reading's site is touched as it is."""
+    site (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...), or the cheek
+    on the hand's side touched from that side (``r_cheek_side``); page sides, as the contact
+    star is read.  Hands are written at the position of contact (SignSpelling Rule 1):
+    MOTHER and FATHER, the hand drawn beside the face, touch the chin or forehead with the
+    thumb from that side, the hand beside the face, not in front of it; CUSTODY's hand beside
+    the face touches the cheek from beside it.  None for any other hand or site: the reading's
+    site is touched as it is."""
     heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
-    if site not in FACE_FROM_THE_SIDE or not heads:
+    if (site not in FACE_FROM_THE_SIDE and site not in CHEEKS) or not heads:
         return None
     frame = near_head(_head_frame(heads[0], (), heads), hand.centre)
     sides = _written_sides(hand.centre, frame, False)
     beside = sorted(sides & {"left", "right"})
     if "below" in sides or not beside:
         return None
+    if site in CHEEKS:
+        return f"{site}_side" if CHEEKS[site] == beside[0] else None
     return f"{beside[0][0]}_{site}_side"
 
 
