@@ -73,3 +73,11 @@ def test_a_site_without_its_own_outward_faces_along_its_offset():
     body = BodyModel(load_skeleton())
     assert np.allclose(body.outward("forehead"), [0.0, 0.0, 1.0])
     assert load_sites()["forehead"].outward is None
+
+
+def test_a_left_handed_signer_touches_the_mirrored_side():
+    # the whole sign is the mirror image: the left hand leads and touches the chin's left side
+    sign = read_sign(MOTHER)
+    plan = compose(sign, analyse(sign, left_handed=True), name="x")
+    sites = [h.key.site for phase in plan.phases for side, h in phase.hands if h.key.contact]
+    assert sites and set(sites) == {"l_chin_side"}

@@ -85,7 +85,7 @@ def analyse(sign: Sign, *, left_handed: bool = False, entry: int | None = None,
     timelines = _refine(timelines, refinements, sites, symbols, frame, settings, left_handed)
     return Reading(timelines=tuple(timelines), dynamics=dynamics,
                    lane_shift=LANE_SHIFT[sign.box], refinements=refinements,
-                   unrealised=unrealised, diagnostics=tuple(found))
+                   unrealised=unrealised, diagnostics=tuple(found), left_handed=left_handed)
 
 
 def _refine(timelines, refinements, sites, symbols, frame, settings, left_handed):

@@ -223,7 +223,8 @@ CHEEKS = {"r_cheek": "right", "l_cheek": "left"}
 side (:func:`side_of_touch`)."""
 
 
-def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str) -> str | None:
+def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str, *,
+                  mirror: bool = False) -> str | None:
     """The site a hand touches for a contact read at ``site`` when the hand is written beside
     the (nearest) head circle, left or right of it and not below: the side of a middle face
     site (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...), or the cheek
@@ -231,8 +232,9 @@ def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str) -> str |
     star is read.  Hands are written at the position of contact (SignSpelling Rule 1):
     MOTHER and FATHER, the hand drawn beside the face, touch the chin or forehead with the
     thumb from that side, the hand beside the face, not in front of it; CUSTODY's hand beside
-    the face touches the cheek from beside it.  None for any other hand or site: the reading's
-    site is touched as it is."""
+    the face touches the cheek from beside it.  ``mirror`` (a left-handed signer) swaps the
+    sides, of the hand and of a cheek read from the page.  None for any other hand or site: the
+    reading's site is touched as it is."""
     heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
     if (site not in FACE_FROM_THE_SIDE and site not in CHEEKS) or not heads:
         return None
@@ -241,6 +243,9 @@ def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str) -> str |
     beside = sorted(sides & {"left", "right"})
     if "below" in sides or not beside:
         return None
+    if mirror:
+        beside = [{"left": "right", "right": "left"}[beside[0]]]
+        site = {"r_cheek": "l_cheek", "l_cheek": "r_cheek"}.get(site, site)
     if site in CHEEKS:
         return f"{site}_side" if CHEEKS[site] == beside[0] else None
     return f"{beside[0][0]}_{site}_side"

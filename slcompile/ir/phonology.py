@@ -172,6 +172,8 @@ class Reading:
     level or sector they name), which refine the hands' locations."""
     unrealised: tuple[int, ...] = ()
     diagnostics: tuple[Diagnostic, ...] = field(default=())
+    left_handed: bool = False
+    """Read for a left-handed signer: mirrored, the left hand leading."""
 
     def timeline(self, articulator: Articulator) -> tuple[Segment, ...]:
         return next((segments for a, segments in self.timelines if a is articulator), ())

@@ -53,7 +53,7 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
     for side in (Side.RIGHT, Side.LEFT):
         segments = reading.timeline(side.articulator)
         if segments:
-            per_side[side.value] = _hand_phases(sign, segments, steps)
+            per_side[side.value] = _hand_phases(sign, segments, steps, reading.left_handed)
     per_side = _contacts_between_hands(per_side)
     faces = _face_poses(sign, reading, steps)
     phases = []
@@ -70,7 +70,8 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
 
 # --- hands -----------------------------------------------------------------------------------
 
-def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int) -> list[HandPhase]:
+def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
+                 left_handed: bool = False) -> list[HandPhase]:
     """One HandPhase per step: holds place the hand, moves carry it along a stroke, steps
     where the hand does nothing keep it where it is."""
     sites = load_sites()
@@ -81,7 +82,7 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int) -> list[
     assert first.hand is not None and first.location is not None
     config = first.hand
     site, offset = _site_offset(first.location.site, first.location.target, sites)
-    key = _key(config, site, offset, _touched(sign, first))
+    key = _key(config, site, offset, _touched(sign, first, left_handed))
     phases: list[HandPhase] = []
     for step in range(steps):
         here = by_step.get(step, [])
@@ -106,20 +107,21 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int) -> list[
                 site, offset = _site_offset(hold.location.site, hold.location.target, sites)
             else:
                 site, offset = key.site, key.offset
-            key = _key(config, site, offset, _touched(sign, hold))
+            key = _key(config, site, offset, _touched(sign, hold, left_handed))
         phases.append(HandPhase(key=key, symbols=symbols))
     return phases
 
 
-def _touched(sign: Sign, segment: Segment) -> Contact | None:
+def _touched(sign: Sign, segment: Segment, left_handed: bool = False) -> Contact | None:
     """The segment's contact, touching the side of a middle face site from the side of the
-    head its hand is written on (:func:`slcompile.analyse.placement.side_of_touch`) where the
-    body has that site: the reading names the site written, the plan where the hand lands."""
+    head its hand is written on (:func:`slcompile.analyse.placement.side_of_touch`; the other
+    side for a left-handed signer, whose sign is the mirror image) where the body has that
+    site: the reading names the site written, the plan where the hand lands."""
     contact = segment.contact
     hands = [sign.symbols[i] for i in segment.symbols if sign.symbols[i].kind == "hand"]
     if contact is None or not hands:
         return contact
-    side_site = side_of_touch(sign.symbols, hands[0], contact.site)
+    side_site = side_of_touch(sign.symbols, hands[0], contact.site, mirror=left_handed)
     return replace(contact, site=side_site) if side_site in load_sites() else contact
 
 
