@@ -25,7 +25,6 @@ from slcompile.syntax import FORMATS, parse
 from slcompile.syntax.fsw import compose_text
 from slcompile.analyse.words import describe
 from slcompile.pipeline import check
-from slcompile.solve.motion import BATCH
 from slcompile.syntax.swu import swu_from_fsw
 from slcompile.serialize import entry_dict, reading_dict
 from slcompile.sources import DEFAULT_MAX_BYTES, read_source
@@ -360,10 +359,10 @@ def compile_command(inputs, inline, fmt, max_bytes, avatar, no_mesh, fps, speed,
                    "--bundle-entries entries each) instead of a file per entry.")
 @click.option("--bundle-entries", type=click.IntRange(1), default=500, show_default=True,
               help="Input entries (so at most as many clips) per bundle.")
-@click.option("--chunk-entries", type=click.IntRange(1), default=BATCH,
-              show_default=True,
-              help="Entries solved together: larger is faster a sign, smaller gives --jobs "
-                   "more, finer tasks (and --resume keeps only outputs of the same size).")
+@click.option("--chunk-entries", type=click.IntRange(1), default=None,
+              help="Entries solved together (default 256): larger is faster a sign and takes "
+                   "more memory, smaller gives --jobs more, finer tasks (--resume keeps only "
+                   "outputs made with the same).")
 @click.option("--no-mesh", is_flag=True, help="Bundles carry the skeleton alone, no mesh.")
 @click.option("--fail-fast", is_flag=True, help="Stop at the first entry that fails.")
 @click.option("--quiet", is_flag=True, help="No progress, only the summary.")
@@ -374,6 +373,7 @@ def batch_command(inputs, out_dir, fmt, max_bytes, avatar, fps, speed, left_hand
     """Compile every entry of INPUTS to its own .glb in a folder (with the report)."""
     from slcompile.api import CompileError, Options, resolve_avatar
     from slcompile.batch import read_inputs, run_batch
+    from slcompile.batch.work import CHUNK_ENTRIES
     from slcompile.batch.resume import avatar_key
 
     options = Options(avatar=avatar, mesh=not no_mesh, fps=fps, speed=speed,
@@ -387,7 +387,8 @@ def batch_command(inputs, out_dir, fmt, max_bytes, avatar, fps, speed, left_hand
     summary = run_batch(documents, texts, Path(out_dir), options=options, avatar=body,
                         avatar_key=avatar_key(avatar), resume_run=resume_run,
                         report=Path(report) if report else None, bundle=bundle,
-                        bundle_entries=bundle_entries, chunk_entries=chunk_entries,
+                        bundle_entries=bundle_entries,
+                        chunk_entries=chunk_entries or CHUNK_ENTRIES,
                         fail_fast=fail_fast,
                         show_progress=not quiet)
     click.echo(f"slcompile batch: {summary.line()}" + (f"; report {report}" if report else ""),

@@ -367,3 +367,10 @@ def test_a_signal_waits_while_a_task_is_being_reported():
     finally:
         stop.uninstall(previous)
     assert signal.getsignal(signal.SIGTERM) is previous[signal.SIGTERM]
+
+
+def test_the_chunk_size_the_help_states_is_the_default():
+    from slcompile.batch.work import CHUNK_ENTRIES
+
+    help_text = CliRunner().invoke(main, ["batch", "--help"]).output
+    assert f"(default {CHUNK_ENTRIES})" in " ".join(help_text.split())

@@ -31,8 +31,11 @@ from slcompile.ir.sign import Document, Entry
 from slcompile.pipeline import unique_name
 from slcompile.solve.motion import BATCH
 
-CHUNK_ENTRIES = BATCH
-"""Entries compiled together (one solver batch) by default: a task, when not bundling."""
+CHUNK_ENTRIES = BATCH // 2
+"""Entries compiled together (one solver batch) by default: a task, when not bundling.  Half
+a compile's batch: with --jobs 2 each worker holds a task's clips and arrays at once, and at
+512 the whole process tree's peak went past 300 MB on the dev dictionary (319 MB, against
+275 MB at 256; 29.3 s against 28.1 s)."""
 
 
 class Task(NamedTuple):
