@@ -4,7 +4,7 @@ measured on the written glTF), print each rule's pass rate and hold it to its fl
 
 The floors are what the compiler reaches today, a little below, so that no change makes it
 worse unnoticed; the issue's target is 95% on every rule, and the floors hold it where the
-rate has room.  Movement is at 95.0% with one pass to spare (11,920 of 12,546): its floor
+rate has room.  Movement is at 95.0% with four passes to spare (11,923 of 12,546): its floor
 stays half a point under, so that a change of a few signs in the last digits of a numpy
 release does not stop CI, and the printed rate shows where it is.  The rates are printed in
 the terminal summary.

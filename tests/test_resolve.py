@@ -69,6 +69,16 @@ def test_a_gloss_of_the_keyframe_lexicon_wins_and_keeps_the_source():
     assert len(load_keyframes()) >= 2
 
 
+def test_a_keyframe_sign_realises_the_written_steps_in_order():
+    # BYE's hand-made hold and wave stand for HELLO's written hand (0) and arrow (1), so the
+    # segments say which written symbol each phase shows (and a judge can hold them to it)
+    plan = plan_of(HELLO, gloss="Bye")
+    assert [phase.hand("right").symbols for phase in plan.phases] == [(0,), (1,)]
+    # a reading whose steps do not pair with the phases: no written symbol is claimed
+    lone = "M518x518S14c20482x483"
+    assert all(not phase.hand("right").symbols for phase in plan_of(lone, gloss="Bye").phases)
+
+
 def test_the_keyframe_reader_names_the_bad_cell(tmp_path):
     good = "\t".join(["s", "gloss:s", "1", "right", "neutral", "0,0,0", "0,0,1", "0,1,0", "S14c",
                       "palm", "-", "1", "chosen"])

@@ -41,8 +41,26 @@ def resolve(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
     source = compose_sign(sign)
     found = keyframes.find(source, gloss)
     if found is not None:
-        return replace(found, name=name, source=source, gloss=gloss, entry=entry)
+        return replace(found, name=name, source=source, gloss=gloss, entry=entry,
+                       phases=_written_symbols(found.phases, reading))
     return compose(sign, reading, name=name, gloss=gloss, entry=entry)
+
+
+def _written_symbols(phases: tuple[Phase, ...], reading: Reading) -> tuple[Phase, ...]:
+    """A keyframe plan's phases, each hand realising the symbols of the reading's step of the
+    same number, where the hand's phases and the reading's steps that realise its symbols are
+    as many (BYE's two phases for HELLO's hold and move); else it claims none of them."""
+    out = [dict(phase.hands) for phase in phases]
+    for side in {s for phase in phases for s, _ in phase.hands}:
+        segments = reading.timeline(Side(side).articulator)
+        steps = sorted({s.step for s in segments if s.symbols})
+        mine = [i for i, phase in enumerate(phases) if phase.hand(side) is not None]
+        if len(steps) != len(mine):
+            continue
+        for i, step in zip(mine, steps):
+            symbols = tuple(sorted({k for s in segments if s.step == step for k in s.symbols}))
+            out[i][side] = replace(out[i][side], symbols=symbols)
+    return tuple(replace(phase, hands=tuple(hands.items())) for phase, hands in zip(phases, out))
 
 
 def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None,
