@@ -88,7 +88,8 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
               options, avatar, avatar_key: str, resume_run: bool = False,
               report: Path | None = None, bundle: bool = False,
               bundle_entries: int = BUNDLE_ENTRIES, chunk_entries: int = CHUNK_ENTRIES,
-              fail_fast: bool = False, progress: TextIO | None = None, show_progress: bool = True) -> Summary:
+              fail_fast: bool = False, progress: TextIO | None = None,
+              show_progress: bool = True) -> Summary:
     """Compile every entry of ``documents`` into ``out_dir`` (see the module docstring)."""
     started = time.monotonic()
     out_dir.mkdir(parents=True, exist_ok=True)

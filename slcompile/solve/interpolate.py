@@ -232,13 +232,12 @@ class PoseInterpolator:
         out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         return out_keys, out_times, positions
 
-
     def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
                          eased: np.ndarray, cut: np.ndarray | None) -> None:
         """Near gimbal lock the bound fails (a slerp a degree long can swing the first and
         last angles by ten): there (at an end, or crossing it) every interval's slerps are
-        checked and its steps doubled,
-        up to ``LOCK_DOUBLINGS`` times, until they stay inside (``needed`` is changed)."""
+        checked and its steps doubled, up to ``LOCK_DOUBLINGS`` times, until they stay inside
+        (``needed`` is changed)."""
         near, checked = np.zeros(len(needed), bool), {}
         for order, found in angles.items():
             middle = found[:, :, 1]  # (K, J)

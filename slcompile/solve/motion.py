@@ -33,9 +33,9 @@ from slcompile.solve.samples import plan_samples
 __all__ = ["BATCH", "MotionOptions", "SolvedSign", "keyed_groups", "solve_plans"]
 
 BATCH = 512
-"""Plans solved together.  The solver's cost is mostly per call (about 700 calls a batch,
-whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512 takes
-about 20% less CPU than 128 and 18 MB more memory; 1,536 is slower again."""
+"""Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
+batch, whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512
+takes about 20% less CPU than 128, and about 60 MB more at the peak; 1,536 is slower again."""
 DENSIFY_SIGNS = 128
 """Signs densified, or checked for the torso between keys, in one call: densified keys and
 followed paths are many (every joint, float64), so a whole batch at once would hold about
@@ -107,8 +107,8 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
 def _cleared(laid: list[Laid], body: BodyModel, options: MotionOptions) -> list[Laid]:
     """The signs with via poses where a hand would pass through the torso between two keys
     (:meth:`TorsoClearance.vias`), up to ``DENSIFY_SIGNS`` signs over the same joints checked
-    in one call (the paths followed are many); the signs given vias are checked again (the ways to and from each via), up to
-    ``CLEARANCE_ROUNDS`` rounds."""
+    in one call (the paths followed are many); the signs given vias are checked again (the
+    ways to and from each via), up to ``CLEARANCE_ROUNDS`` rounds."""
     laid = list(laid)
     pending = range(len(laid))
     for _ in range(CLEARANCE_ROUNDS):
