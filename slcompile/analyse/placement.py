@@ -243,12 +243,13 @@ def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str, *,
     beside = sorted(sides & {"left", "right"})
     if "below" in sides or not beside:
         return None
+    side = beside[0]
     if mirror:
-        beside = [{"left": "right", "right": "left"}[beside[0]]]
+        side = {"left": "right", "right": "left"}[side]
         site = {"r_cheek": "l_cheek", "l_cheek": "r_cheek"}.get(site, site)
     if site in CHEEKS:
-        return f"{site}_side" if CHEEKS[site] == beside[0] else None
-    return f"{beside[0][0]}_{site}_side"
+        return f"{site}_side" if CHEEKS[site] == side else None
+    return f"{side[0]}_{site}_side"
 
 
 def _shift(position, dx_units: float, dy_units: float, forward: float):

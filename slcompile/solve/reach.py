@@ -23,8 +23,7 @@ import numpy as np
 
 from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
-from slcompile.solve.arms import ARM_JOINTS, solve_arms
-from slcompile.solve.arms import READ_LIMIT as ARM_READ_LIMIT
+from slcompile.solve.arms import ARM_JOINTS, READ_LIMIT, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.other_hand import touch_other_hand
 from slcompile.solve.quaternions import matrix_angles
@@ -251,15 +250,10 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
     return chosen
 
 
-READ_LIMIT = ARM_READ_LIMIT
-"""How far a hold's palm normal or finger direction may be off what is written and still be
-read as written (the arm solver's limit: a reader takes either within 45 degrees)."""
-
-
 READ_PENALTY = (2.0, 1.0)
-"""Radians of error a hold's finger direction, and its palm normal, past ``READ_LIMIT`` adds
-in :func:`_leeway`: any of its moves (``LEEWAY_COST`` x at most 11 cm) is worth it that
-brings one back within reading (the whole turn's error alone may favour a hand nearer
+"""Radians of error a hold's finger direction, and its palm normal, past the arm solver's
+``READ_LIMIT`` (what a reader still takes as written) adds in :func:`_leeway`: any of its
+moves (``LEEWAY_COST`` x at most 11 cm) is worth it that brings one back within reading (the whole turn's error alone may favour a hand nearer
 overall but read wrongly), and one that reads the fingers beats one that reads the palm.  The
 fingers count double, as in the arm solver's score (measured on 1,500 dev signs with the arm
 solver's ``UNREAD_COST``, in a trial with more twist branches: 13 more finger directions read

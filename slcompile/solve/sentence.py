@@ -62,8 +62,9 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
     if len(signs) > 1:
         ends = np.array([full[n][spans[n][1]] for n in range(len(signs) - 1)])
         starts = np.array([full[n][spans[n][0]] for n in range(1, len(signs))])
-        wrists = _wrists(body, joints, np.concatenate([ends, starts]))
-        between.remember(np.concatenate([ends, starts]))
+        meeting = np.concatenate([ends, starts])
+        wrists = _wrists(body, joints, meeting)
+        between.remember(meeting)
         travels[1:] = np.linalg.norm(wrists[:len(ends)] - wrists[len(ends):],
                                      axis=-1).max(axis=-1)
     for number, sign in enumerate(signs):
