@@ -109,8 +109,8 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
         symbols = tuple(sorted({i for s in here for i in s.symbols}))
         if moves:
             upcoming = _next_config(segments, step) or config
-            strokes = [stroke_of(m.movement, sign.symbols[m.movement.symbols[0]])
-                       for m in moves]
+            written = sign.symbols
+            strokes = [stroke_of(m.movement, written[m.movement.symbols[0]]) for m in moves]
             stroke = _combine(strokes)
             end = tuple(a + b for a, b in zip(key.offset, stroke.path[-1])) \
                 if stroke.repetition % 2 == 1 or stroke.closed else key.offset
@@ -136,10 +136,13 @@ def _touched(sign: Sign, segment: Segment, left_handed: bool = False) -> Contact
     side for a left-handed signer, whose sign is the mirror image) where the body has that
     site: the reading names the site written, the plan where the hand lands."""
     contact = segment.contact
-    hands = [sign.symbols[i] for i in segment.symbols if sign.symbols[i].kind == "hand"]
-    if contact is None or not hands:
+    if contact is None:
+        return None
+    symbols = sign.symbols
+    hands = [symbols[i] for i in segment.symbols if symbols[i].kind == "hand"]
+    if not hands:
         return contact
-    side_site = side_of_touch(sign.symbols, hands[0], contact.site, mirror=left_handed)
+    side_site = side_of_touch(symbols, hands[0], contact.site, mirror=left_handed)
     return replace(contact, site=side_site) if side_site in load_sites() else contact
 
 
@@ -252,8 +255,9 @@ def _face_poses(sign: Sign, reading: Reading, steps: int) -> dict[int, list[Face
 def _dynamics(sign: Sign, reading: Reading) -> tuple[float, bool]:
     lexicon = load_nonmanual()
     speed, tense = 1.0, reading.dynamics.tense
+    symbols = sign.symbols
     for index in reading.dynamics.symbols:
-        symbol = sign.symbols[index]
+        symbol = symbols[index]
         entry = lexicon.get(symbol.base)
         if isinstance(entry, Dynamic):
             speed *= entry.speed_for(symbol.key[4])
