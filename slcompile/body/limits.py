@@ -147,8 +147,8 @@ def check_quaternions(value: ArrayLike, name: str = "rotation") -> np.ndarray:
     if quats.ndim == 0 or quats.shape[-1] != 4:
         raise ValueError(f"{name}: expected quaternions (w, x, y, z) of shape (..., 4), "
                          f"got shape {quats.shape}")
-    norms = np.linalg.norm(quats, axis=-1)
-    if not np.all(np.isfinite(quats)) or np.any(np.abs(norms - 1) > UNIT_TOLERANCE):
+    norms = np.sqrt(np.einsum("...i,...i->...", quats, quats))  # NaN or inf where any part is
+    if not np.isfinite(norms).all() or (np.abs(norms - 1) > UNIT_TOLERANCE).any():
         raise ValueError(f"{name}: expected unit quaternions, got norms "
                          f"{np.round(norms.ravel()[:4], 6).tolist()}")
     return quats

@@ -417,8 +417,10 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
     used, psi = psi, turned(theta, r_shoulder, to_hand[:, :, 2])
     # the arm once more for the pronation found (where it did not change, it is that arm)
     changed = np.flatnonzero(psi != used)
-    theta[changed], p = _flexion(g.a0, g.f0, distance[changed], psi[changed], flex_lo, flex_hi)
-    r_shoulder[changed] = _shoulder(target_frame[changed], p)
+    if len(changed):
+        theta[changed], p = _flexion(g.a0, g.f0, distance[changed], psi[changed], flex_lo,
+                                     flex_hi)
+        r_shoulder[changed] = _shoulder(target_frame[changed], p)
     r_wrist = _rot_y(-psi) @ _rot_x(-theta) @ np.transpose(r_shoulder, (0, 2, 1)) @ to_hand
     return {"psi": psi, "theta": theta, "q_sh": q_wxyz_from_matrix(r_shoulder),
             "q_wr": q_wxyz_from_matrix(r_wrist), "turn": turn, "r_wrist": r_wrist}
