@@ -31,6 +31,7 @@ from slcompile.solve.samples import Sample
 from slcompile.solve.stroke_path import (
     chained_runs,
     follow_again,
+    roomier_turns,
     steadier_runs,
     stroke_chain,
     stroke_hand_point,
@@ -94,6 +95,10 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         hold = ~stroke
         anchors = stroke_anchors([samples[k] for k in keys])
         held = ArmRows.of(solve_arms(body.skeleton, side, targets[hold], hands[hold]), side)
+        # a turn in place the arm's limits stop may go the other way round
+        hands = roomier_turns(body, side, rows, hands, targets, stroke & ~other & np.array(
+            [r.turn != 0.0 and not r.travels for r in rows]) & (anchors >= 0)
+            & ~other[np.maximum(anchors, 0)], anchors, held, np.flatnonzero(hold))
         # a hold that is not a touch may give a little on its place for its orientation; the
         # strokes from it move with it
         free = (~contact & ~other)[hold]

@@ -13,9 +13,11 @@ sample of a run is chained, or none (:func:`chained_runs`).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
+from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.quaternions import angles_between, matrix_angles
@@ -237,3 +239,46 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
                                   swivel=swivel[at], pronation=pronation[at]), side)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
+
+
+TURN_ROOM = 0.5
+"""A turn in place whose hand the arm turns less than this share of the turn asked (at its
+furthest from the hold) is tried the other way round (:func:`roomier_turns`)."""
+
+
+def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.ndarray,
+                  targets: np.ndarray, turning: np.ndarray, anchors: np.ndarray,
+                  held: ArmRows, hold_rows: np.ndarray) -> np.ndarray:
+    """``hands`` (N, 3, 3) with the turns in place ``turning`` (N,) of each run (the stroke
+    samples after one hold, ``anchors``) taken the other way round where the arm's limits
+    leave the hand short of ``TURN_ROOM`` of the turn asked and the other way turns it
+    further; each sample is tried at its wrist target ``targets`` (N, 3) with its hold's
+    candidate and forearm turn (``held``, solved for the rows ``hold_rows``).
+
+    A twist's arc is drawn about a line across the hand as often as along it, and its sense
+    then is the reader's: a palm up turned further up is a forearm past its limits (the hand
+    stays), turned down it is the twist a signer makes.  A flex or twist from a hold already
+    at the wrist's limit toward the arrow goes the other way first and comes back to it,
+    which is the flapping the arrow shows; and a twist that undoes the change of orientation
+    written with it adds to it instead."""
+    rows = np.flatnonzero(turning)
+    if not len(rows):
+        return hands
+    flipped = sample_orientations(body, side, [replace(samples[r], turn=-samples[r].turn)
+                                                for r in rows])
+    start = np.searchsorted(hold_rows, anchors[rows])   # into held
+    both = ArmRows.of(solve_arms(body.skeleton, side, np.concatenate([targets[rows]] * 2),
+                                 np.concatenate([hands[rows], flipped]),
+                                 swivel=np.tile(held.swivel[start], 2),
+                                 pronation=np.tile(held.pronation[start], 2)), side)
+    reached = matrix_angles(both.hand, np.tile(held.hand[start], (2, 1, 1))).reshape(2, -1)
+    asked = np.radians(np.abs([samples[r].turn for r in rows]))
+    runs, run = np.unique(anchors[rows], return_inverse=True)
+    furthest = np.zeros((3, len(runs)))
+    for k, value in enumerate((reached[0], reached[1], asked)):
+        np.maximum.at(furthest[k], run, value)
+    other_way = (furthest[0] < TURN_ROOM * furthest[2]) & (furthest[1] > furthest[0])
+    chosen = hands.copy()
+    take = other_way[run]
+    chosen[rows[take]] = flipped[take]
+    return chosen
