@@ -95,10 +95,6 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         hold = ~stroke
         anchors = stroke_anchors([samples[k] for k in keys])
         held = ArmRows.of(solve_arms(body.skeleton, side, targets[hold], hands[hold]), side)
-        # a turn in place the arm's limits stop may go the other way round
-        hands = roomier_turns(body, side, rows, hands, targets, stroke & ~other & np.array(
-            [r.turn != 0.0 and not r.travels for r in rows]) & (anchors >= 0)
-            & ~other[np.maximum(anchors, 0)], anchors, held, np.flatnonzero(hold))
         # a hold that is not a touch may give a little on its place for its orientation; the
         # strokes from it move with it
         free = (~contact & ~other)[hold]
@@ -119,6 +115,10 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[hold], _ = touch_turned(body, side, held, targets[hold], hands[hold],
                                         touch.rows(hold), places[hold], normals[hold],
                                         contact[hold], CONTACT_GAP_M)
+        # a turn in place the arm's limits stop may go the other way round
+        hands = roomier_turns(body, side, rows, hands, stroke & ~other & np.array(
+            [r.turn != 0.0 and not r.travels for r in rows]) & (anchors >= 0)
+            & ~other[np.maximum(anchors, 0)], anchors, held, np.flatnonzero(hold))
         anchored = np.maximum(anchors[stroke], 0)
         has = anchors[stroke] >= 0
         # how far the re-solves moved each hold from the target its touching point (as the arm

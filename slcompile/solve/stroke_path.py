@@ -247,13 +247,13 @@ furthest from the hold) is tried the other way round (:func:`roomier_turns`)."""
 
 
 def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.ndarray,
-                  targets: np.ndarray, turning: np.ndarray, anchors: np.ndarray,
-                  held: ArmRows, hold_rows: np.ndarray) -> np.ndarray:
+                  turning: np.ndarray, anchors: np.ndarray, held: ArmRows,
+                  hold_rows: np.ndarray) -> np.ndarray:
     """``hands`` (N, 3, 3) with the turns in place ``turning`` (N,) of each run (the stroke
     samples after one hold, ``anchors``) taken the other way round where the arm's limits
     leave the hand short of ``TURN_ROOM`` of the turn asked and the other way turns it
-    further; each sample is tried at its wrist target ``targets`` (N, 3) with its hold's
-    candidate and forearm turn (``held``, solved for the rows ``hold_rows``).
+    further; each sample is tried at its hold's wrist, with its hold's candidate and forearm
+    turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the wrist near.
 
     A twist's arc is drawn about a line across the hand as often as along it, and its sense
     then is the reader's: a palm up turned further up is a forearm past its limits (the hand
@@ -267,7 +267,7 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     flipped = sample_orientations(body, side, [replace(samples[r], turn=-samples[r].turn)
                                                 for r in rows])
     start = np.searchsorted(hold_rows, anchors[rows])   # into held
-    both = ArmRows.of(solve_arms(body.skeleton, side, np.concatenate([targets[rows]] * 2),
+    both = ArmRows.of(solve_arms(body.skeleton, side, np.tile(held.wrist[start], (2, 1)),
                                  np.concatenate([hands[rows], flipped]),
                                  swivel=np.tile(held.swivel[start], 2),
                                  pronation=np.tile(held.pronation[start], 2)), side)
