@@ -20,6 +20,7 @@ import numpy as np
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve.kinematics import matrix_from_q_wxyz
 from slcompile.solve.quaternions import angles_between, matrix_angles
 from slcompile.solve.samples import Sample
 from slcompile.solve.touch import TORSO_COLUMNS, hand_point_table
@@ -243,42 +244,70 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
 
 TURN_ROOM = 0.5
 """A turn in place whose hand the arm turns less than this share of the turn asked (at its
-furthest from the hold) is tried the other way round (:func:`roomier_turns`)."""
+furthest from the hold) is tried the other way round, and a twist or shake about the
+forearm as the hold holds it (:func:`roomier_turns`)."""
 
 
 def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.ndarray,
                   turning: np.ndarray, anchors: np.ndarray, held: ArmRows,
                   hold_rows: np.ndarray) -> np.ndarray:
     """``hands`` (N, 3, 3) with the turns in place ``turning`` (N,) of each run (the stroke
-    samples after one hold, ``anchors``) taken the other way round where the arm's limits
-    leave the hand short of ``TURN_ROOM`` of the turn asked and the other way turns it
-    further; each sample is tried at its hold's wrist, with its hold's candidate and forearm
-    turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the wrist near.
+    samples after one hold, ``anchors``) made another way where the arm's limits leave the
+    hand short of ``TURN_ROOM`` of the turn asked: the other way round, or (a twist or a
+    shake) about the forearm's axis as its hold is solved, either way round, whichever turns
+    the hand furthest.  Each way is tried at the hold's wrist with the hold's candidate and
+    forearm turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the
+    wrist near.
 
     A twist's arc is drawn about a line across the hand as often as along it, and its sense
     then is the reader's: a palm up turned further up is a forearm past its limits (the hand
     stays), turned down it is the twist a signer makes.  A flex or twist from a hold already
     at the wrist's limit toward the arrow goes the other way first and comes back to it,
-    which is the flapping the arrow shows; and a twist that undoes the change of orientation
-    written with it adds to it instead."""
+    which is the flapping the arrow shows; a twist that undoes the change of orientation
+    written with it adds to it instead.  And a twist is the forearm's (Lessons in
+    SignWriting, rotation): where the hold bends the wrist, the fingers no longer run along
+    the forearm (:func:`.samples.twist_axis` takes them for it) and a turn about them asks
+    the wrist for what only the forearm does."""
     rows = np.flatnonzero(turning)
     if not len(rows):
         return hands
-    flipped = sample_orientations(body, side, [replace(samples[r], turn=-samples[r].turn)
-                                                for r in rows])
     start = np.searchsorted(hold_rows, anchors[rows])   # into held
-    both = ArmRows.of(solve_arms(body.skeleton, side, np.tile(held.wrist[start], (2, 1)),
-                                 np.concatenate([hands[rows], flipped]),
-                                 swivel=np.tile(held.swivel[start], 2),
-                                 pronation=np.tile(held.pronation[start], 2)), side)
-    reached = matrix_angles(both.hand, np.tile(held.hand[start], (2, 1, 1))).reshape(2, -1)
-    asked = np.radians(np.abs([samples[r].turn for r in rows]))
+    forearm = _forearm_axes(body, side, held.hand[start], held.arm[start, 3])
+    ways = [[samples[r] for r in rows]]
+    ways.append([replace(x, turn=-x.turn) for x in ways[0]])
+    twists = np.array([not x.turn_toward for x in ways[0]])
+    sense = np.sign(np.einsum("ni,ni->n", np.array([x.turn_axis for x in ways[0]]), forearm))
+    about = [replace(x, turn_axis=tuple(float(a) for a in (s or 1.0) * f))
+             for x, s, f in zip(ways[0], sense, forearm)]
+    ways += [about, [replace(x, turn=-x.turn) for x in about]]
+    tried = np.concatenate([hands[rows]] + [sample_orientations(body, side, w)
+                                            for w in ways[1:]])
+    count = len(ways)
+    solved = ArmRows.of(solve_arms(body.skeleton, side, np.tile(held.wrist[start], (count, 1)),
+                                   tried, swivel=np.tile(held.swivel[start], count),
+                                   pronation=np.tile(held.pronation[start], count)), side)
+    reached = matrix_angles(solved.hand, np.tile(held.hand[start], (count, 1, 1))
+                            ).reshape(count, -1)
+    reached[2:, ~twists] = -1.0   # a flex bends the wrist: it has no forearm axis
+    asked = np.radians(np.abs([x.turn for x in ways[0]]))
     runs, run = np.unique(anchors[rows], return_inverse=True)
-    furthest = np.zeros((3, len(runs)))
-    for k, value in enumerate((reached[0], reached[1], asked)):
-        np.maximum.at(furthest[k], run, value)
-    other_way = (furthest[0] < TURN_ROOM * furthest[2]) & (furthest[1] > furthest[0])
+    furthest = np.full((count, len(runs)), -1.0)
+    wanted = np.zeros(len(runs))
+    for k in range(count):
+        np.maximum.at(furthest[k], run, reached[k])
+    np.maximum.at(wanted, run, asked)
+    way = np.where(furthest[0] < TURN_ROOM * wanted, np.argmax(furthest, axis=0), 0)[run]
     chosen = hands.copy()
-    take = other_way[run]
-    chosen[rows[take]] = flipped[take]
+    chosen[rows] = tried.reshape(count, len(rows), 3, 3)[way, np.arange(len(rows))]
     return chosen
+
+
+def _forearm_axes(body: BodyModel, side: str, hands: np.ndarray, wrists: np.ndarray
+                  ) -> np.ndarray:
+    """The forearm's long axis (n, 3, world) of arms whose hands are ``hands`` (n, 3, 3) with
+    the wrist's local rotations ``wrists`` (n, 4, w x y z): the elbow's frame is the hand's
+    with the wrist's turn taken off, and the forearm runs from the elbow to the wrist."""
+    prefix = "r_" if side == "right" else "l_"
+    along = np.asarray(body.skeleton.offset(prefix + "wrist"), float)
+    forearm = np.einsum("nij,nkj->nik", hands, matrix_from_q_wxyz(wrists))
+    return forearm @ (along / np.linalg.norm(along))
