@@ -272,34 +272,45 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     if not len(rows):
         return hands
     start = np.searchsorted(hold_rows, anchors[rows])   # into held
-    forearm = _forearm_axes(body, side, held.hand[start], held.arm[start, 3])
-    ways = [[samples[r] for r in rows]]
-    ways.append([replace(x, turn=-x.turn) for x in ways[0]])
-    twists = np.array([not x.turn_toward for x in ways[0]])
-    sense = np.sign(np.einsum("ni,ni->n", np.array([x.turn_axis for x in ways[0]]), forearm))
-    about = [replace(x, turn_axis=tuple(float(a) for a in (s or 1.0) * f))
-             for x, s, f in zip(ways[0], sense, forearm)]
-    ways += [about, [replace(x, turn=-x.turn) for x in about]]
-    tried = np.concatenate([hands[rows]] + [sample_orientations(body, side, w)
-                                            for w in ways[1:]])
-    count = len(ways)
-    solved = ArmRows.of(solve_arms(body.skeleton, side, np.tile(held.wrist[start], (count, 1)),
-                                   tried, swivel=np.tile(held.swivel[start], count),
-                                   pronation=np.tile(held.pronation[start], count)), side)
-    reached = matrix_angles(solved.hand, np.tile(held.hand[start], (count, 1, 1))
-                            ).reshape(count, -1)
-    reached[2:, ~twists] = -1.0   # a flex bends the wrist: it has no forearm axis
-    asked = np.radians(np.abs([x.turn for x in ways[0]]))
     runs, run = np.unique(anchors[rows], return_inverse=True)
-    furthest = np.full((count, len(runs)), -1.0)
-    wanted = np.zeros(len(runs))
-    for k in range(count):
-        np.maximum.at(furthest[k], run, reached[k])
-    np.maximum.at(wanted, run, asked)
-    way = np.where(furthest[0] < TURN_ROOM * wanted, np.argmax(furthest, axis=0), 0)[run]
+    wanted = _furthest(np.radians(np.abs([samples[r].turn for r in rows])), run, len(runs))
+    short = (_furthest(_reached(body, side, held, start, hands[rows]), run, len(runs))
+             < TURN_ROOM * wanted)[run]
+    if not short.any():
+        return hands
+    rows, start, run = rows[short], start[short], run[short]
+    asked = [samples[r] for r in rows]
+    forearm = _forearm_axes(body, side, held.hand[start], held.arm[start, 3])
+    sense = np.sign(np.einsum("ni,ni->n", np.array([x.turn_axis for x in asked]), forearm))
+    about = [replace(x, turn_axis=tuple(float(a) for a in (s or 1.0) * f))
+             for x, s, f in zip(asked, sense, forearm)]
+    ways = [[replace(x, turn=-x.turn) for x in w] for w in (asked, about)]
+    ways.insert(1, about)
+    tried = np.stack([hands[rows]] + [sample_orientations(body, side, w) for w in ways])
+    reached = [_reached(body, side, held, start, t) for t in tried]
+    twists = np.array([not x.turn_toward for x in asked])
+    for k in (2, 3):   # a flex bends the wrist: it has no forearm axis
+        reached[k] = np.where(twists, reached[k], -1.0)
+    furthest = np.stack([_furthest(r, run, len(runs)) for r in reached])
     chosen = hands.copy()
-    chosen[rows] = tried.reshape(count, len(rows), 3, 3)[way, np.arange(len(rows))]
+    chosen[rows] = tried[np.argmax(furthest, axis=0)[run], np.arange(len(rows))]
     return chosen
+
+
+def _reached(body: BodyModel, side: str, held: ArmRows, start: np.ndarray, hands: np.ndarray
+             ) -> np.ndarray:
+    """How far (radians) the arm turns each of ``hands`` (n, 3, 3) from its hold (``held``
+    rows ``start``), solved at the hold's wrist with the hold's candidate and forearm turn."""
+    solved = solve_arms(body.skeleton, side, held.wrist[start], hands,
+                        swivel=held.swivel[start], pronation=held.pronation[start])
+    return matrix_angles(solved.hand, held.hand[start])
+
+
+def _furthest(values: np.ndarray, run: np.ndarray, runs: int) -> np.ndarray:
+    """The largest of ``values`` (n,) in each of ``runs`` runs (``run`` (n,) numbers them)."""
+    found = np.full(runs, -1.0)
+    np.maximum.at(found, run, values)
+    return found
 
 
 def _forearm_axes(body: BodyModel, side: str, hands: np.ndarray, wrists: np.ndarray
