@@ -113,6 +113,8 @@ def test_twists_shakes_and_flexes_stopped_by_the_limits_turn_the_hand():
     # NOT YET: a wrist flex toward the back from a hold at the wrist's limit (6 degrees)
     not_yet = ("AS15a04S26b04S36e10S35a04M543x589S35a04478x482S36e10481x519S15a04521x536"
                "S26b04516x571")
-    for fsw in (finish, not_yet):
+    # MIND BLOWN: a flex of the hand placed on the other hand, from the wrist's limit (0)
+    mind_blown = "M528x524S20320490x477S16d0a487x497S26904512x479S37800496x492S20800472x499"
+    for fsw in (finish, not_yet, mind_blown):
         assert _movement_failures(fsw) == []
     assert not [f for f in _movement_failures(hooray) if "hand turns" in str(f)]
