@@ -253,9 +253,11 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
                   hold_rows: np.ndarray) -> np.ndarray:
     """``hands`` (N, 3, 3) with the turns in place ``turning`` (N,) of each run (the stroke
     samples after one hold, ``anchors``) made another way where the arm's limits leave the
-    hand short of ``TURN_ROOM`` of the turn asked: the other way round, or (a twist or a
-    shake) about the forearm's axis as its hold is solved, either way round, whichever turns
-    the hand furthest.  Each way is tried at the hold's wrist with the hold's candidate and
+    hand short of ``TURN_ROOM`` of the turn asked: the other way round, else (a twist or a
+    shake) about the forearm's axis as its hold is solved, the asked way round, else the
+    other, the first of them that turns the hand that far (else whichever turns it furthest:
+    measured on the dev dictionary, the furthest of all stretches more signs past the timing
+    rule's 2.5 seconds for no more turns read).  Each way is tried at the hold's wrist with the hold's candidate and
     forearm turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the
     wrist near.
 
@@ -293,7 +295,9 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
         reached[k] = np.where(twists, reached[k], -1.0)
     furthest = np.stack([_furthest(r, run, len(runs)) for r in reached])
     chosen = hands.copy()
-    chosen[rows] = tried[np.argmax(furthest, axis=0)[run], np.arange(len(rows))]
+    enough = furthest >= TURN_ROOM * wanted
+    way = np.where(enough.any(axis=0), np.argmax(enough, axis=0), np.argmax(furthest, axis=0))
+    chosen[rows] = tried[way[run], np.arange(len(rows))]
     return chosen
 
 
