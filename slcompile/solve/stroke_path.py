@@ -8,7 +8,9 @@ about the point the hand is placed by.  Where the arm's limits keep the hand's c
 way the samples are solved again with the wrist moved by the miss (:func:`follow_again`); a
 run that then flips the arm over or sinks the hand into the torso falls back to the hand placed
 by its touching point all along (:func:`steadier_runs`).  Runs of strokes are whole: every
-sample of a run is chained, or none (:func:`chained_runs`).
+sample of a run is chained, or none (:func:`chained_runs`).  A turn in place (a twist, shake
+or flex) that the arm's limits stop short goes another way before any of this: the other way
+round, or about the forearm as its hold is solved (:func:`roomier_turns`).
 """
 
 from __future__ import annotations
