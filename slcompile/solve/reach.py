@@ -31,6 +31,7 @@ from slcompile.solve.samples import Sample
 from slcompile.solve.stroke_path import (
     chained_runs,
     follow_again,
+    roomier_turns,
     steadier_runs,
     stroke_chain,
     stroke_hand_point,
@@ -114,6 +115,10 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[hold], _ = touch_turned(body, side, held, targets[hold], hands[hold],
                                         touch.rows(hold), places[hold], normals[hold],
                                         contact[hold], CONTACT_GAP_M)
+        # a turn in place the arm's limits stop may go the other way round
+        hands = roomier_turns(body, side, rows, hands, stroke & ~other & np.array(
+            [r.turn != 0.0 and not r.travels for r in rows]) & (anchors >= 0)
+            & ~other[np.maximum(anchors, 0)], anchors, held, np.flatnonzero(hold))
         anchored = np.maximum(anchors[stroke], 0)
         has = anchors[stroke] >= 0
         # how far the re-solves moved each hold from the target its touching point (as the arm

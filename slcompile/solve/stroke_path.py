@@ -8,16 +8,21 @@ about the point the hand is placed by.  Where the arm's limits keep the hand's c
 way the samples are solved again with the wrist moved by the miss (:func:`follow_again`); a
 run that then flips the arm over or sinks the hand into the torso falls back to the hand placed
 by its touching point all along (:func:`steadier_runs`).  Runs of strokes are whole: every
-sample of a run is chained, or none (:func:`chained_runs`).
+sample of a run is chained, or none (:func:`chained_runs`).  A turn in place (a twist, shake
+or flex) that the arm's limits stop short goes another way before any of this: the other way
+round, or about the forearm as its hold is solved (:func:`roomier_turns`).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
+from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve.kinematics import matrix_from_q_wxyz
 from slcompile.solve.quaternions import angles_between, matrix_angles
 from slcompile.solve.samples import Sample
 from slcompile.solve.touch import TORSO_COLUMNS, hand_point_table
@@ -237,3 +242,89 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
                                   swivel=swivel[at], pronation=pronation[at]), side)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
+
+
+TURN_ROOM = 0.5
+"""A turn in place whose hand the arm turns less than this share of the turn asked (at its
+furthest from the hold) is tried the other way round, and a twist or shake about the
+forearm as the hold holds it (:func:`roomier_turns`)."""
+
+
+def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.ndarray,
+                  turning: np.ndarray, anchors: np.ndarray, held: ArmRows,
+                  hold_rows: np.ndarray) -> np.ndarray:
+    """``hands`` (N, 3, 3) with the turns in place ``turning`` (N,) of each run (the stroke
+    samples after one hold, ``anchors``) made another way where the arm's limits leave the
+    hand short of ``TURN_ROOM`` of the turn asked: the other way round, else (a twist or a
+    shake) about the forearm's axis as its hold is solved, the asked way round, else the
+    other, the first of them that turns the hand that far (else whichever turns it furthest:
+    measured on the dev dictionary, the furthest of all stretches more signs past the timing
+    rule's 2.5 seconds for no more turns read).  Each way is tried at the hold's wrist with the hold's candidate and
+    forearm turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the
+    wrist near.
+
+    A twist's arc is drawn about a line across the hand as often as along it, and its sense
+    then is the reader's: a palm up turned further up is a forearm past its limits (the hand
+    stays), turned down it is the twist a signer makes.  A flex or twist from a hold already
+    at the wrist's limit toward the arrow goes the other way first and comes back to it,
+    which is the flapping the arrow shows; a twist that undoes the change of orientation
+    written with it adds to it instead.  And a twist is the forearm's (Lessons in
+    SignWriting, rotation): where the hold bends the wrist, the fingers no longer run along
+    the forearm (:func:`.samples.twist_axis` takes them for it) and a turn about them asks
+    the wrist for what only the forearm does."""
+    rows = np.flatnonzero(turning)
+    if not len(rows):
+        return hands
+    start = np.searchsorted(hold_rows, anchors[rows])   # into held
+    runs, run = np.unique(anchors[rows], return_inverse=True)
+    wanted = _furthest(np.radians(np.abs([samples[r].turn for r in rows])), run, len(runs))
+    short = (_furthest(_reached(body, side, held, start, hands[rows]), run, len(runs))
+             < TURN_ROOM * wanted)[run]
+    if not short.any():
+        return hands
+    rows, start, run = rows[short], start[short], run[short]
+    asked = [samples[r] for r in rows]
+    forearm = _forearm_axes(body, side, held.hand[start], held.arm[start, 3])
+    sense = np.sign(np.einsum("ni,ni->n", np.array([x.turn_axis for x in asked]), forearm))
+    about = [replace(x, turn_axis=tuple(float(a) for a in (s or 1.0) * f))
+             for x, s, f in zip(asked, sense, forearm)]
+    ways = [[replace(x, turn=-x.turn) for x in w] for w in (asked, about)]
+    ways.insert(1, about)
+    tried = np.stack([hands[rows]] + [sample_orientations(body, side, w) for w in ways])
+    reached = [_reached(body, side, held, start, t) for t in tried]
+    twists = np.array([not x.turn_toward for x in asked])
+    for k in (2, 3):   # a flex bends the wrist: it has no forearm axis
+        reached[k] = np.where(twists, reached[k], -1.0)
+    furthest = np.stack([_furthest(r, run, len(runs)) for r in reached])
+    chosen = hands.copy()
+    enough = furthest >= TURN_ROOM * wanted
+    way = np.where(enough.any(axis=0), np.argmax(enough, axis=0), np.argmax(furthest, axis=0))
+    chosen[rows] = tried[way[run], np.arange(len(rows))]
+    return chosen
+
+
+def _reached(body: BodyModel, side: str, held: ArmRows, start: np.ndarray, hands: np.ndarray
+             ) -> np.ndarray:
+    """How far (radians) the arm turns each of ``hands`` (n, 3, 3) from its hold (``held``
+    rows ``start``), solved at the hold's wrist with the hold's candidate and forearm turn."""
+    solved = solve_arms(body.skeleton, side, held.wrist[start], hands,
+                        swivel=held.swivel[start], pronation=held.pronation[start])
+    return matrix_angles(solved.hand, held.hand[start])
+
+
+def _furthest(values: np.ndarray, run: np.ndarray, runs: int) -> np.ndarray:
+    """The largest of ``values`` (n,) in each of ``runs`` runs (``run`` (n,) numbers them)."""
+    found = np.full(runs, -1.0)
+    np.maximum.at(found, run, values)
+    return found
+
+
+def _forearm_axes(body: BodyModel, side: str, hands: np.ndarray, wrists: np.ndarray
+                  ) -> np.ndarray:
+    """The forearm's long axis (n, 3, world) of arms whose hands are ``hands`` (n, 3, 3) with
+    the wrist's local rotations ``wrists`` (n, 4, w x y z): the elbow's frame is the hand's
+    with the wrist's turn taken off, and the forearm runs from the elbow to the wrist."""
+    prefix = "r_" if side == "right" else "l_"
+    along = np.asarray(body.skeleton.offset(prefix + "wrist"), float)
+    forearm = np.einsum("nij,nkj->nik", hands, matrix_from_q_wxyz(wrists))
+    return forearm @ (along / np.linalg.norm(along))
