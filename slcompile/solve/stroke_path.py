@@ -259,9 +259,9 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     shake) about the forearm's axis as its hold is solved, the asked way round, else the
     other, the first of them that turns the hand that far (else whichever turns it furthest:
     measured on the dev dictionary, the furthest of all stretches more signs past the timing
-    rule's 2.5 seconds for no more turns read).  Each way is tried at the hold's wrist with the hold's candidate and
-    forearm turn (``held``, solved for the rows ``hold_rows``): a turn in place keeps the
-    wrist near.
+    rule's 2.5 seconds for no more turns read).  Each way is tried at the hold's wrist with
+    the hold's candidate and forearm turn (``held``, solved for the rows ``hold_rows``): a
+    turn in place keeps the wrist near.
 
     A twist's arc is drawn about a line across the hand as often as along it, and its sense
     then is the reader's: a palm up turned further up is a forearm past its limits (the hand
