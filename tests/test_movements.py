@@ -165,3 +165,47 @@ def test_a_travelling_stroke_keeps_its_easing():
     assert not steady(_line((0.0, 0.06, 0.0)))
     assert not steady(_stroke("S2a200", False))  # a single twist turns one way only
 
+
+
+# --- which way round ------------------------------------------------------------------------
+
+def _rotation(stroke: Stroke) -> np.ndarray:
+    """The stroke's whole turn as a rotation vector (axis x degrees), avatar space."""
+    return np.asarray(stroke.turn_axis) * stroke.turn[-1]
+
+
+def _reflect_x(vector: np.ndarray) -> np.ndarray:
+    return vector * np.array([-1.0, 1.0, 1.0])
+
+
+@pytest.mark.parametrize("base, rotation, mirrored", [
+    ("S2a2", "0", "8"),   # a rotation arrow about its own axis, upright (wall plane)
+    ("S2a2", "2", "a"),   # the same arrow turned 90 degrees, its glyph mirrored
+    ("S24b", "0", "8"),   # a travel rotation (about the travel)
+    ("S24e", "0", "8"),   # a travel rotation about the plane's normal
+])
+def test_a_mirrored_turn_is_the_mirror_image_of_the_turn(base, rotation, mirrored):
+    # the mirror image of a turn (the page's left-right flip is the avatar's X) is the
+    # opposite turn about the mirrored axis: as a rotation vector (a pseudovector), the
+    # reflected vector negated
+    plain = _rotation(_stroke(base + "0" + rotation, False))
+    image = _rotation(_stroke(base + "0" + mirrored, False))
+    assert np.linalg.norm(plain) > 45.0
+    assert np.allclose(image, -_reflect_x(plain), atol=1e-6)
+
+
+@pytest.mark.parametrize("base", ["S24b", "S24e", "S281", "S284"])
+def test_a_travel_rotation_drawn_reverse_turns_the_other_way_on_the_same_path(base):
+    # fills 3-5 draw the arc in front of the stem (lexicon/movements.tsv)
+    plain, reverse = _stroke(base + "00", False), _stroke(base + "30", False)
+    assert np.allclose(_rotation(reverse), -_rotation(plain))
+    assert reverse.path == plain.path
+
+
+def test_an_arm_circle_drawn_reverse_goes_the_other_way_round():
+    plain, reverse = _stroke("S2e700", False), _stroke("S2e730", False)
+    assert plain.closed and reverse.closed
+    path, back = np.asarray(plain.path), np.asarray(reverse.path)
+    # the same circle, from the same start, the other way round
+    assert np.allclose(back, path[::-1] - path[-1], atol=1e-6)
+    assert not np.allclose(back[len(back) // 4], path[len(path) // 4], atol=1e-3)

@@ -85,19 +85,28 @@ def _stroke(key: str, alternating: bool) -> Stroke:
     direction = template.rotations.direction(rotation) or standard_direction(rotation)
     u, v, w = arrow_frame(template.plane, direction.angle, direction.mirrored, template.tilt)
     shape = template.shape
+    turns = bool(shape.orientation) and shape.orientation[0].kind in ("twist", "shake")
+    # a fill drawn "reverse" goes the other way: a turn the other way round, else the path
+    # from its end to its start (an arm circle's arrowhead on the other side)
+    reverse = template.fills[fill].has("reverse")
     if shape.moves:
         points = np.array(shape.path(PATH_SAMPLES), dtype=float)
+        if reverse and not turns:
+            points = points[::-1]
         points -= points[0]
         metres = template.length * (points[:, :1] * u + points[:, 1:2] * v + points[:, 2:] * w)
     else:
         metres = np.zeros((PATH_SAMPLES + 1, 3))
+    # a mirrored glyph turns the other way round (and so does a reversed turn)
+    sense = -1.0 if direction.mirrored != (reverse and turns) else 1.0
     axis, turn = _turn(shape.orientation, u, v, w, _turn_samples(shape.orientation,
-                                                                 len(metres)))
+                                                                 len(metres)), sense)
     toward = bool(shape.orientation) and shape.orientation[0].kind == "flex"
     closed = shape.moves and float(np.linalg.norm(metres[-1])) < 0.25 * template.length
     return Stroke(path=tuple(map(tuple, np.round(metres, 6).tolist())), turn_axis=axis,
-                  turn=turn, turn_toward=toward, repetition=repetition, closed=bool(closed or not shape.moves),
-                  alternating=alternating, kind=template.path)
+                  turn=turn, turn_toward=toward, repetition=repetition,
+                  closed=bool(closed or not shape.moves), alternating=alternating,
+                  kind=template.path)
 
 
 def _turn_samples(primitives, samples: int) -> int:
@@ -115,10 +124,12 @@ def _turn_samples(primitives, samples: int) -> int:
     return steps + 1
 
 
-def _turn(primitives, u, v, w, samples: int) -> tuple[tuple[float, float, float],
-                                                      tuple[float, ...]]:
+def _turn(primitives, u, v, w, samples: int, sense: float = 1.0
+          ) -> tuple[tuple[float, float, float], tuple[float, ...]]:
     """The hand's extra rotation (axis and degrees per sample) of a shape's twist, shake and
-    flex primitives (the first one; shapes have at most one)."""
+    flex primitives (the first one; shapes have at most one).  ``sense`` -1 turns a twist or
+    shake the other way round: the mirror image of a turn about an axis is the opposite turn
+    about the mirrored axis (a flex bends toward +v whichever way it is drawn)."""
     if not primitives:
         return (0.0, 0.0, 0.0), ()
     p = primitives[0]
@@ -128,10 +139,11 @@ def _turn(primitives, u, v, w, samples: int) -> tuple[tuple[float, float, float]
     axes = {0.0: v, 1.0: w, 2.0: u}
     if p.kind == "twist":
         axis = axes[p.params.get("axis", 0.0)]
-        angles = deg * (1 - np.cos(np.pi * cycles * s)) / 2 if cycles > 1 else deg * s
+        angles = sense * (deg * (1 - np.cos(np.pi * cycles * s)) / 2 if cycles > 1
+                          else deg * s)
     elif p.kind == "shake":
         axis = axes[p.params.get("axis", 0.0)]
-        angles = deg / 2 * np.sin(2 * np.pi * cycles * s)  # deg: the whole swing
+        angles = sense * deg / 2 * np.sin(2 * np.pi * cycles * s)  # deg: the whole swing
     else:  # flex: the fingers bend toward +v (the solver finds the axis from the hand)
         axis = v
         angles = deg * np.sin(np.pi * s)
