@@ -4,10 +4,7 @@ measured on the written glTF), print each rule's pass rate and hold it to its fl
 
 The floors are what the compiler reaches today, a little below, so that no change makes it
 worse unnoticed; the issue's target is 95% on every rule, and the floors hold it where the
-rate has room.  Movement is at 95.0% with four passes to spare (11,923 of 12,546): its floor
-stays half a point under, so that a change of a few signs in the last digits of a numpy
-release does not stop CI, and the printed rate shows where it is.  The rates are printed in
-the terminal summary.
+rate has room.  The rates are printed in the terminal summary.
 """
 
 from __future__ import annotations
@@ -21,10 +18,10 @@ from slcompile.pipeline import CompileOptions
 from slcompile.syntax import parse
 
 DICTIONARY_FLOORS = {"palm": 0.965, "fingers": 0.95, "handshape": 0.995, "location": 0.95,
-                     "movement": 0.945, "contact": 0.955, "face": 0.975, "plausibility": 0.97,
+                     "movement": 0.95, "contact": 0.955, "face": 0.975, "plausibility": 0.97,
                      "timing": 0.97}
 COMMON_FLOORS = {"palm": 0.95, "fingers": 0.95, "handshape": 1.0, "location": 1.0,
-                 "movement": 0.94, "contact": 1.0, "face": 1.0, "plausibility": 1.0,
+                 "movement": 1.0, "contact": 1.0, "face": 1.0, "plausibility": 1.0,
                  "timing": 1.0}
 
 
