@@ -99,7 +99,8 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         free = (~contact & ~other)[hold]
         shift = np.zeros_like(targets)
         shift[np.flatnonzero(hold)[free]] = _leeway(body, side, targets[hold][free],
-                                                    hands[hold][free], held, free)
+                                                    hands[hold][free], held, free,
+                                                    places[hold][free])
         shift[stroke] = np.where((anchors[stroke] >= 0)[:, None],
                                  shift[np.maximum(anchors[stroke], 0)], 0.0)
         targets = targets + shift
@@ -204,12 +205,14 @@ LEEWAY_COST = 3.0
 
 
 def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
-            held: ArmRows, free: np.ndarray) -> np.ndarray:
+            held: ArmRows, free: np.ndarray, places: np.ndarray) -> np.ndarray:
     """Per free hold (the rows ``free`` of the solved holds ``held``), the small move of its
     wrist target (out, in, down, up, forward, or none) that lets the arm turn the hand nearest
     to the written orientation within the joint limits (:func:`_leeway_error`: the palm and
-    fingers read as written first), against ``LEEWAY_COST`` per metre moved.  The moved
-    holds' solutions are put into ``held``; returns the moves."""
+    fingers read as written first), against ``LEEWAY_COST`` per metre moved, among the moves
+    that keep the hand's place (``places``, the hold's rows) on its side of the head
+    (:func:`_keeps_side`).  The moved holds' solutions are put into ``held``; returns the
+    moves."""
     chosen = np.zeros_like(targets)
     if not len(targets):
         return chosen
@@ -229,10 +232,11 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
     # moves along one axis first, the dearer diagonal ones only where that still holds
     totals = np.full((len(moves), len(rows)), np.inf)
     totals[0] = error[rows]
+    keeps = _keeps_side(body, places[rows], moves)
     tried: list[tuple[np.ndarray, np.ndarray, ArmRows]] = []
     for group in ((1, 2, 3, 4, 5), (6, 7)):
         best_yet = totals.min(axis=0)
-        which = [np.flatnonzero(cost[m] < best_yet) for m in group]
+        which = [np.flatnonzero((cost[m] < best_yet) & keeps[m]) for m in group]
         move = np.repeat(group, [len(w) for w in which])
         which = np.concatenate(which)
         if not len(which):
@@ -248,6 +252,33 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
         held.put(free_rows[rows[which[won]]],
                  ArmRows(*(getattr(arm, f)[won] for f in ARM_ROW_FIELDS)))
     return chosen
+
+
+KEEP_SIDE_M = 0.04
+"""How near the middle of the face a leeway move may bring the place of a hold beside the face
+that is at least this far to one side of it: half the ``clear_of_head_m`` that the reading
+keeps a hand written beside the head circle from the middle of the face
+(lexicon/reading-settings.tsv)."""
+
+
+def _keeps_side(body: BodyModel, places: np.ndarray, moves: np.ndarray) -> np.ndarray:
+    """(moves, rows): whether each leeway move leaves each hold's place on its side of the
+    face, the side a reader sees (a hand written beside the head circle is beside the face on
+    that side, :mod:`slcompile.analyse.placement`): a place above the chin and at least
+    ``KEEP_SIDE_M`` from the middle of the face (the skull base's x) stays that far on its
+    side.  A move of ``LEEWAY_M`` is as far as the reading keeps such a hand from the middle,
+    so without this a hand written beside the face was moved in front of it, its middle
+    knuckle on the middle line (INFORM, TELESCOPE).  Places nearer the middle, and below the
+    chin (in neutral space the hands cross the body's middle freely), move as they would; so
+    do places above or below the head (kept on their side too, the finger rule measured 17
+    passes worse on the dev dictionary for no location pass)."""
+    skull_x = body.memo(("skull_x",), lambda: float(body.skeleton["skullbase"].center[0]))
+    chin_y = body.memo(("chin_y",), lambda: float(body.skeleton["chin_bottom"].center[1]))
+    x = places[:, 0] - skull_x
+    side = np.where(x < 0, -1.0, 1.0)
+    beside = (places[:, 1] > chin_y) & (np.abs(x) >= KEEP_SIDE_M)
+    moved_x = places[None, :, 0] + moves[:, None, 0] - skull_x
+    return ~beside | (side * moved_x >= KEEP_SIDE_M)
 
 
 READ_PENALTY = (2.0, 1.0)
