@@ -11,7 +11,7 @@ from slcompile.body.skeleton import load_skeleton
 from slcompile.compiler import choose_avatar, compile_to_gltf
 from slcompile.conformance import judge
 from slcompile.solve.body import BodyModel
-from slcompile.solve.reach import KEEP_SIDE_M, LEEWAY_M, _keeps_side
+from slcompile.solve.reach import KEEP_BELOW_M, KEEP_SIDE_M, LEEWAY_M, _keeps_side
 from slcompile.syntax import parse
 
 INFORM_ALL = ("AS18517S1851fS2d60eS2d616S14c30S14c38S2ff00S2fb00M546x533S2ff00482x482"
@@ -45,14 +45,23 @@ def test_the_left_side_mirrors():
     assert keeps.tolist() == [True, True, False, True, True]
 
 
-def test_near_the_middle_or_below_the_chin_a_hold_moves_freely():
+def test_near_the_middle_of_the_face_or_far_below_the_chin_a_hold_moves_freely():
     body = _body()
     skull = np.asarray(body.skeleton["skullbase"].center)
     chin = np.asarray(body.skeleton["chin_bottom"].center)
     near_middle = skull + (-(KEEP_SIDE_M - 0.01), 0.05, 0.07)
-    neutral = np.array([-0.08, chin[1] - 0.3, 0.3])
+    neutral = np.array([-0.01, chin[1] - 0.3, 0.3])   # crossing the body's middle too
     keeps = _keeps_side(body, np.stack([near_middle, neutral]), _moves())
     assert keeps.all()
+
+
+def test_a_place_below_the_chin_is_not_raised_to_it():
+    body = _body()
+    chin = np.asarray(body.skeleton["chin_bottom"].center)
+    under = np.array([0.0, chin[1] - KEEP_BELOW_M - 0.02, 0.2])
+    keeps = _keeps_side(body, under[None], _moves())[:, 0]
+    # up by LEEWAY_M would leave it 2 cm below the chin: refused
+    assert keeps.tolist() == [True, True, True, False, True]
 
 
 def test_inform_s_hands_stay_beside_the_head():

@@ -261,24 +261,35 @@ keeps a hand written beside the head circle from the middle of the face
 (lexicon/reading-settings.tsv)."""
 
 
+KEEP_BELOW_M = 0.08
+"""How near the chin a leeway move may bring the place of a hold below it: the reading's
+``clear_of_head_m``, as far below the chin as it puts a hand written below the head circle."""
+
+
 def _keeps_side(body: BodyModel, places: np.ndarray, moves: np.ndarray) -> np.ndarray:
     """(moves, rows): whether each leeway move leaves each hold's place on its side of the
-    face, the side a reader sees (a hand written beside the head circle is beside the face on
-    that side, :mod:`slcompile.analyse.placement`): a place above the chin and at least
-    ``KEEP_SIDE_M`` from the middle of the face (the skull base's x) stays that far on its
-    side.  A move of ``LEEWAY_M`` is as far as the reading keeps such a hand from the middle,
+    head, the side a reader sees (a hand written beside or below the head circle is beside the
+    face or below the chin, :mod:`slcompile.analyse.placement`): a place above the chin and at
+    least ``KEEP_SIDE_M`` from the middle of the face (the skull base's x) stays that far on
+    its side; a place below the chin stays ``KEEP_BELOW_M`` below it (or as far as it was, if
+    nearer).  A move of ``LEEWAY_M`` is as far as the reading keeps such a hand from the head,
     so without this a hand written beside the face was moved in front of it, its middle
-    knuckle on the middle line (INFORM, TELESCOPE).  Places nearer the middle, and below the
-    chin (in neutral space the hands cross the body's middle freely), move as they would; so
-    do places above or below the head (kept on their side too, the finger rule measured 17
-    passes worse on the dev dictionary for no location pass)."""
+    knuckle on the middle line (INFORM, TELESCOPE), and one written under the chin up to it
+    (SLEEP, LEARN).  Places nearer the middle of the face move as they would, and so do places
+    above the head (kept above the skull base too, the finger rule measured 17 passes worse on
+    the dev dictionary for no location pass); below the chin the hands cross the body's middle
+    freely.  Keeping holds below the chin costs some finger directions that a raised wrist
+    would have turned nearer (14 on the dev dictionary, for 6 locations)."""
     skull_x = body.memo(("skull_x",), lambda: float(body.skeleton["skullbase"].center[0]))
     chin_y = body.memo(("chin_y",), lambda: float(body.skeleton["chin_bottom"].center[1]))
     x = places[:, 0] - skull_x
     side = np.where(x < 0, -1.0, 1.0)
     beside = (places[:, 1] > chin_y) & (np.abs(x) >= KEEP_SIDE_M)
     moved_x = places[None, :, 0] + moves[:, None, 0] - skull_x
-    return ~beside | (side * moved_x >= KEEP_SIDE_M)
+    keeps = ~beside | (side * moved_x >= KEEP_SIDE_M)
+    below = chin_y - places[:, 1]
+    moved_below = below[None] - moves[:, None, 1]
+    return keeps & ((below <= 0) | (moved_below >= np.minimum(below, KEEP_BELOW_M) - 1e-9))
 
 
 READ_PENALTY = (2.0, 1.0)
