@@ -131,12 +131,9 @@ def test_touches_the_written_orientation_keeps_from_their_site_reach_it(name):
     assert contact.judged >= 1 and contact.passed == contact.judged, contact.failures
 
 
-# BOARD: the stroke after its turned touch (S2d6, along the chest) ends with the fingertips
-# up by the collar, inside the judge's torso; the torso push of solve/reach.py does not see
-# those points (a known limit, measured: it passed before strokes went on from where their
-# hold was solved). Strict, so that the day it passes the mark must go.
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True))
-                                  if n == "board" else n for n in sorted(SIGNS)])
+# BOARD's stroke after its turned touch (S2d6, along the chest) keeps the thumb's base out of
+# the torso too (solve.hands.KEPT_OUT_JOINTS)
+@pytest.mark.parametrize("name", sorted(SIGNS))
 def test_turned_touches_keep_the_hands_out_of_the_torso(name):
     plausibility = _judged(name, ["plausibility"]).rules["plausibility"]
     assert plausibility.passed == plausibility.judged, plausibility.failures

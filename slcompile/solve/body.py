@@ -22,6 +22,8 @@ TORSO_SEMI_AXES_M = (0.125, 0.09)
 """The torso the hands keep out of: for heights between the vl5 and vt1 joints, an ellipse in
 the horizontal plane centred ``TORSO_DEPTH_M`` in front of vt6, with these half-width and
 half-depth (the H-Anim default body's chest, a little generous)."""
+TORSO_MARGIN_M = 0.01
+"""How far outside the torso the hand's surface is kept (:meth:`BodyModel.torso_exit`)."""
 CURL_STEP = 5.0
 """Finger-movement curls are posed in steps of this many degrees (finer is not visible)."""
 
@@ -93,7 +95,8 @@ class BodyModel:
             for key, (rotations, clamped), at in zip(keys, posed, points):
                 self._hands[key] = HandPose(rotations=rotations, clamped=clamped, points=at)
 
-    def torso_exit(self, points: np.ndarray, margin: float = 0.01) -> np.ndarray:
+    def torso_exit(self, points: np.ndarray, margin: float | np.ndarray = TORSO_MARGIN_M
+                   ) -> np.ndarray:
         """For points (..., 3), how far forward (+Z, metres) each must move to be outside the
         torso by ``margin`` (0 for points already outside).  See :meth:`torso_normal`."""
         def centre(name):

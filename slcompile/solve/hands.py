@@ -68,12 +68,19 @@ def wanted_rotations(shape: Handshape, side: str, skeleton: Skeleton, curl: floa
     return rotations
 
 
+KEPT_OUT_JOINTS = ("thumb1", "thumb2", "thumb3", "index1", "pinky1")
+"""Joint centres of the hand (no prefix) that are kept out of the body but never touch: the
+thumb's joints and the knuckles at the hand's two edges.  With the palm toward the chest the
+thumb's base lies nearer the body than the palm's centre (in BOARD's stroke along the chest
+it was the one point inside the torso)."""
+
+
 def hand_points(skeleton: Skeleton, side: str, below_wrist, rotations: Sequence[dict]
                 ) -> list[dict[str, np.ndarray]]:
     """The named points of each posed hand (``rotations``) that the solver places and keeps
     out of the body, relative to the wrist, in the wrist's frame (= world axes at rest):
     the wrist, the palm's surface, the knuckles and the back of the fingers, the hand's
-    little-finger side and the five tips.  Walks down ``below_wrist`` ((joint, parent, rest
+    little-finger side, the five tips and the joints of ``KEPT_OUT_JOINTS``.  Walks down ``below_wrist`` ((joint, parent, rest
     offset), parents first) for all hands at once."""
     prefix = _side_prefix(side)
     count = len(rotations)
@@ -102,4 +109,6 @@ def hand_points(skeleton: Skeleton, side: str, below_wrist, rotations: Sequence[
     }
     for digit in ("thumb", *FINGERS):
         points[f"{digit}_tip"] = position[f"{prefix}{digit}_tip"]
+    for joint in KEPT_OUT_JOINTS:
+        points[joint] = position[prefix + joint]
     return [{name: values[n] for name, values in points.items()} for n in range(count)]

@@ -39,8 +39,8 @@ from slcompile.solve.stroke_path import (
 )
 from slcompile.solve.touch import (
     CONTACT_GAP_M,
-    POINT_NAMES,
-    TORSO_POINTS,
+    TORSO_COLUMNS,
+    TORSO_MARGINS_M,
     Touch,
     aim,
     hand_point_table,
@@ -283,11 +283,11 @@ def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: 
     along the body's normal (the hand then rests against the body, as a real one would),
     up to ``TORSO_ROUNDS`` times: a re-solve may turn the hand and sink another of its points."""
     table, which = hand_point_table(body, side, rows)
-    offsets = table[which][:, [POINT_NAMES.index(n) for n in TORSO_POINTS]]
+    offsets = table[which][:, TORSO_COLUMNS]
     moved = targets.copy()
     for _ in range(TORSO_ROUNDS):
         points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
-        depth = body.torso_exit(points)
+        depth = body.torso_exit(points, TORSO_MARGINS_M)
         push = depth.max(axis=-1)
         sinking = push > 0
         if not sinking.any():

@@ -25,7 +25,7 @@ from slcompile.solve.body import BodyModel
 from slcompile.solve.kinematics import matrix_from_q_wxyz
 from slcompile.solve.quaternions import angles_between, matrix_angles
 from slcompile.solve.samples import Sample
-from slcompile.solve.touch import TORSO_COLUMNS, hand_point_table
+from slcompile.solve.touch import TORSO_COLUMNS, TORSO_MARGINS_M, hand_point_table
 
 
 def stroke_hand_point(body: BodyModel, side: str) -> np.ndarray:
@@ -187,7 +187,7 @@ def _run_badness(body: BodyModel, arms: np.ndarray, wrist: np.ndarray, hand: np.
     is worse (above 1: bad)."""
     step = np.degrees(angles_between(arms[rows], arms[rows - 1]).max(axis=-1)) / FLIP_DEGREES
     placed = wrist[:, None] + np.einsum("nij,nkj->nki", hand, points)
-    sink = body.torso_exit(placed).max(axis=-1) / SINK_M
+    sink = body.torso_exit(placed, TORSO_MARGINS_M).max(axis=-1) / SINK_M
     worst = np.zeros(len(arms))
     np.maximum.at(worst, anchors[rows], np.maximum(step, sink))
     return worst[anchors[rows]]

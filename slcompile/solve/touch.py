@@ -19,8 +19,8 @@ import numpy as np
 
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
-from slcompile.solve.body import BodyModel
-from slcompile.solve.hands import SKIN_M
+from slcompile.solve.body import TORSO_MARGIN_M, BodyModel
+from slcompile.solve.hands import KEPT_OUT_JOINTS, SKIN_M
 from slcompile.solve.samples import Sample
 
 
@@ -37,13 +37,18 @@ TOUCH_POINTS = ("palm", "index_tip", "middle_tip", "ring_tip", "pinky_tip", "thu
 
 
 TORSO_POINTS = ("wrist", "palm", "knuckles", "fingers_back", "thumb_tip", "index_tip",
-                "middle_tip", "ring_tip", "pinky_tip")
+                "middle_tip", "ring_tip", "pinky_tip", *KEPT_OUT_JOINTS)
 """The hand points kept out of the torso."""
 
 
 POINT_NAMES = (*TOUCH_POINTS, "wrist")
 """The hand points a touch may be made with: the wrist (the heel of the hand) last, so that it
 touches only where no other point reaches as far."""
+
+
+TABLE_POINTS = (*POINT_NAMES, *KEPT_OUT_JOINTS)
+"""The columns of a hand point table: the touching points (their indices are those of
+``POINT_NAMES``), then the joints that are only kept out of the body."""
 
 
 SKIN_DEPTH_M = {"wrist": SKIN_M, "index_tip": 0.006, "middle_tip": 0.006, "ring_tip": 0.006,
@@ -70,8 +75,15 @@ NAMED_TOUCH_M = 0.01
 with its named point (:func:`touch_named`)."""
 
 
-TORSO_COLUMNS = [POINT_NAMES.index(name) for name in TORSO_POINTS]
-"""Where the points of ``TORSO_POINTS`` are in ``POINT_NAMES`` (a hand point table's columns)."""
+TORSO_MARGINS_M = np.array([0.0 if name in KEPT_OUT_JOINTS else TORSO_MARGIN_M
+                            for name in TORSO_POINTS])
+"""How far outside the torso each of ``TORSO_POINTS`` is kept: the hand's surface by
+``TORSO_MARGIN_M``, a joint centre inside the hand by nothing more than the flesh around it."""
+
+
+TORSO_COLUMNS = [TABLE_POINTS.index(name) for name in TORSO_POINTS]
+"""Where the points of ``TORSO_POINTS`` are in ``TABLE_POINTS`` (a hand point table's
+columns)."""
 
 
 SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
@@ -80,9 +92,9 @@ SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
 
 @dataclass(frozen=True, eq=False)
 class Touch:
-    """Per row, the hand points that may touch (``POINT_NAMES``, wrist frame, (N, P, 3)), the
-    row's own point (N,) and whether the row touches with whichever of them meets the surface
-    first (N,) rather than with its own."""
+    """Per row, the hand's points (``TABLE_POINTS``, wrist frame, (N, P, 3); the first of them
+    the ones that may touch, ``POINT_NAMES``), the row's own point (N,) and whether the row
+    touches with whichever of them meets the surface first (N,) rather than with its own."""
 
     candidates: np.ndarray
     named: np.ndarray
@@ -99,8 +111,8 @@ class Touch:
         which = self.named.copy()
         if self.chooses.any():
             toward = np.einsum("nji,nj->ni", hands[self.chooses], -normals[self.chooses])
-            reach = np.einsum("nkj,nj->nk", self.candidates[self.chooses], toward) \
-                + SKIN_OF_POINT
+            touching = self.candidates[self.chooses][:, :len(POINT_NAMES)]
+            reach = np.einsum("nkj,nj->nk", touching, toward) + SKIN_OF_POINT
             which[self.chooses] = np.argmax(reach, axis=1)
         return which
 
@@ -148,14 +160,14 @@ def touch_candidates(body: BodyModel, side: str, rows: list[Sample]) -> Touch:
 
 def hand_point_table(body: BodyModel, side: str, rows: list[Sample]
                       ) -> tuple[np.ndarray, np.ndarray]:
-    """The hand points (``POINT_NAMES``, wrist frame) of each distinct posed hand of the rows,
-    (H, P, 3), and which of them is each row's (N,): one memo lookup per distinct hand, not
-    one per row and point."""
+    """The hand points (``TABLE_POINTS``, wrist frame) of each distinct posed hand of the
+    rows, (H, P, 3), and which of them is each row's (N,): one memo lookup per distinct hand,
+    not one per row and point."""
     found: dict[tuple[str, float], int] = {}
     which = np.fromiter((found.setdefault((r.handshape, r.curl), len(found)) for r in rows),
                         int, len(rows))
-    table = np.array([[body.hand(shape, side, curl).points[n] for n in POINT_NAMES]
-                      for shape, curl in found]).reshape(len(found), len(POINT_NAMES), 3)
+    table = np.array([[body.hand(shape, side, curl).points[n] for n in TABLE_POINTS]
+                      for shape, curl in found]).reshape(len(found), len(TABLE_POINTS), 3)
     return table, which
 
 
@@ -225,7 +237,8 @@ def touch_named(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray
                                             normals[rows], gap), axis=-1)
     # a hand sunk into the torso is pushed out of it later, by as much as it sinks
     sunk = body.torso_exit(again.wrist[:, None] + np.einsum(
-        "nij,nkj->nki", again.hand, touch.candidates[rows][:, TORSO_COLUMNS])).max(axis=-1)
+        "nij,nkj->nki", again.hand, touch.candidates[rows][:, TORSO_COLUMNS]),
+        TORSO_MARGINS_M).max(axis=-1)
     nearer = again_miss + sunk < miss
     solved.put(rows[nearer], ArmRows(*(getattr(again, f)[nearer] for f in ARM_ROW_FIELDS)))
     used[rows[nearer]] = targets[nearer]

@@ -17,7 +17,8 @@ from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.quaternions import matrix_angles
-from slcompile.solve.touch import TORSO_COLUMNS, Touch, aim, touch_again, touch_miss
+from slcompile.solve.touch import (TORSO_COLUMNS, TORSO_MARGINS_M, Touch, aim, touch_again,
+                                   touch_miss)
 
 TURNED_TOUCH_M = 0.012
 """A touch that still misses by more than this once re-solved with either point is tried with
@@ -150,4 +151,4 @@ def _sunk(body: BodyModel, wrists: np.ndarray, hands: np.ndarray, candidates: np
     """How far (n,) the hands would sink into the torso (they are pushed out of it later by as
     much)."""
     return body.torso_exit(wrists[:, None] + np.einsum(
-        "nij,nkj->nki", hands, candidates[:, TORSO_COLUMNS])).max(axis=-1)
+        "nij,nkj->nki", hands, candidates[:, TORSO_COLUMNS]), TORSO_MARGINS_M).max(axis=-1)
