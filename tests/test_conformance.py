@@ -262,6 +262,22 @@ def test_location_beside_the_head():
     assert report["location"].failures[0].animation == "right"
 
 
+@pytest.mark.parametrize("head", ["S30007", "S33b00", "S2ff00"])
+def test_a_face_symbol_draws_the_head_a_hand_is_judged_against(head):
+    # face symbols draw the head circle with their feature (the head's 36 x 35 box)
+    sign = f"M540x540{head}482x483S14c10440x490"
+    left = rest("left", sign, [seg(0.0, 1.0, "hold", [1], {"left": [1]})])
+    right = rest("right", sign, [seg(0.0, 1.0, "hold", [1], {"right": [1]})])
+    report = judge(glb(left, right))
+    assert result(report, "location") == (2, 1)
+
+
+def test_a_head_movement_is_not_a_head_circle():
+    # its arrow widens the glyph past the head's box: the hands are judged against no head
+    sign = "M540x550S30100482x483S14c10440x490"
+    left = rest("left", sign, [seg(0.0, 1.0, "hold", [1], {"left": [1]})])
+    assert result(judge(glb(left)), "location") == (0, 0)
+
 
 def test_location_against_the_nearest_of_two_heads():
     # a row of two faces (a compound): the hand written left of the second face is left of
