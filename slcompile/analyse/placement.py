@@ -230,17 +230,18 @@ EARS_FROM_ABOVE = {"r_ear": "r_ear_above", "l_ear": "l_ear_above"}
 
 def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str, *,
                   mirror: bool = False) -> str | None:
-    """The site a hand touches for a contact read at ``site`` when the hand is written beside
-    the (nearest) head circle, left or right of it and not below: the side of a middle face
-    site (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...), or the cheek
-    on the hand's side touched from that side (``r_cheek_side``); page sides, as the contact
-    star is read.  An ear touched by a hand written above the circle is touched from above
-    (``r_ear_above``: GOVERNMENT, FULL-OF-KNOWLEDGE; the ear itself is touched from the side).  Hands are written at the position of contact (SignSpelling Rule 1):
-    MOTHER and FATHER, the hand drawn beside the face, touch the chin or forehead with the
-    thumb from that side, the hand beside the face, not in front of it; CUSTODY's hand beside
-    the face touches the cheek from beside it.  ``mirror`` (a left-handed signer) swaps the
-    sides, of the hand and of a cheek read from the page.  None for any other hand or site: the
-    reading's site is touched as it is."""
+    """The site a hand touches for a contact read at ``site`` when the hand is written beside the
+    (nearest) head circle, left or right of it and not below: the side of a middle face site
+    (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...), or the cheek on the
+    hand's side touched from that side (``r_cheek_side``); page sides, as the contact star is
+    read.  An ear touched by a hand written above the circle is touched from above
+    (``r_ear_above``: GOVERNMENT, FULL-OF-KNOWLEDGE; the ear itself is touched from the side).
+    Hands are written at the position of contact (SignSpelling Rule 1): MOTHER and FATHER, the
+    hand drawn beside the face, touch the chin or forehead with the thumb from that side, the
+    hand beside the face, not in front of it; CUSTODY's hand beside the face touches the cheek
+    from beside it.  ``mirror`` (a left-handed signer) swaps the sides, of the hand and of a
+    cheek read from the page.  None for any other hand or site: the reading's site is touched
+    as it is."""
     heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
     if (site not in FACE_FROM_THE_SIDE and site not in CHEEKS and site not in EARS_FROM_ABOVE) \
             or not heads:

@@ -80,8 +80,8 @@ def hand_points(skeleton: Skeleton, side: str, below_wrist, rotations: Sequence[
     """The named points of each posed hand (``rotations``) that the solver places and keeps
     out of the body, relative to the wrist, in the wrist's frame (= world axes at rest):
     the wrist, the palm's surface, the knuckles and the back of the fingers, the hand's
-    little-finger side, the five tips and the joints of ``KEPT_OUT_JOINTS``.  Walks down ``below_wrist`` ((joint, parent, rest
-    offset), parents first) for all hands at once."""
+    little-finger side, the five tips and the joints of ``KEPT_OUT_JOINTS``.  Walks down
+    ``below_wrist`` ((joint, parent, rest offset), parents first) for all hands at once."""
     prefix = _side_prefix(side)
     count = len(rotations)
     wrist = prefix + "wrist"

@@ -299,18 +299,19 @@ def _keeps_side(body: BodyModel, places: np.ndarray, moves: np.ndarray) -> np.nd
 
 READ_PENALTY = (2.0, 1.0)
 """Radians of error a hold's finger direction, and its palm normal, past the arm solver's
-``READ_LIMIT`` (what a reader still takes as written) adds in :func:`_leeway`: any of its
-moves (``LEEWAY_COST`` x at most 11 cm) is worth it that brings one back within reading (the whole turn's error alone may favour a hand nearer
-overall but read wrongly), and one that reads the fingers beats one that reads the palm.  The
-fingers count double, as in the arm solver's score (measured on 1,500 dev signs with the arm
-solver's ``UNREAD_COST``, in a trial with more twist branches: 13 more finger directions read
-than with the former (0.5, 0.5) past 42 degrees, one more palm)."""
+``READ_LIMIT`` (what a reader still takes as written) adds in :func:`_leeway`: any of its moves
+(``LEEWAY_COST`` x at most 11 cm) is worth it that brings one back within reading (the whole
+turn's error alone may favour a hand nearer overall but read wrongly), and one that reads the
+fingers beats one that reads the palm.  The fingers count double, as in the arm solver's score
+(measured on 1,500 dev signs with the arm solver's ``UNREAD_COST``, in a trial with more twist
+branches: 13 more finger directions read than with the former (0.5, 0.5) past 42 degrees, one
+more palm)."""
 
 
 def _leeway_error(reached: np.ndarray, wanted: np.ndarray,
                   axes: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    """The turn error (:func:`.quaternions.matrix_angles`) of the hands ``reached`` (..., n, 3, 3) with
-    ``READ_PENALTY`` for each of the finger direction and palm normal (``axes``, rest, in
+    """The turn error (:func:`.quaternions.matrix_angles`) of the hands ``reached`` (..., n, 3, 3)
+    with ``READ_PENALTY`` for each of the finger direction and palm normal (``axes``, rest, in
     that order) off by more than ``READ_LIMIT``."""
     error = matrix_angles(reached, wanted)
     for axis, penalty in zip(axes, READ_PENALTY):
