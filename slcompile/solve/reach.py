@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from slcompile.lexicon.settings import load_reading_settings
 from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import ARM_JOINTS, READ_LIMIT, solve_arms
@@ -259,25 +260,21 @@ def _leeway(body: BodyModel, side: str, targets: np.ndarray, hands: np.ndarray,
     return chosen
 
 
-KEEP_SIDE_M = 0.04
+KEEP_SIDE_SHARE = 0.5
 """How near the middle of the face a leeway move may bring the place of a hold beside the face
-that is at least this far to one side of it: half the ``clear_of_head_m`` that the reading
-keeps a hand written beside the head circle from the middle of the face
-(lexicon/reading-settings.tsv)."""
-
-
-KEEP_BELOW_M = 0.08
-"""How near the chin a leeway move may bring the place of a hold below it: the reading's
-``clear_of_head_m``, as far below the chin as it puts a hand written below the head circle."""
+that is at least this far to one side of it, as a share of the ``clear_of_head_m`` that the
+reading keeps a hand written beside the head circle from the middle of the face
+(lexicon/reading-settings.tsv).  A hold below the chin is kept as far below it as the reading
+puts a hand written below the head circle: ``clear_of_head_m``."""
 
 
 def _keeps_side(body: BodyModel, places: np.ndarray, moves: np.ndarray) -> np.ndarray:
     """(moves, rows): whether each leeway move leaves each hold's place on its side of the
     head, the side a reader sees (a hand written beside or below the head circle is beside the
     face or below the chin, :mod:`slcompile.analyse.placement`): a place above the chin and at
-    least ``KEEP_SIDE_M`` from the middle of the face (the skull base's x) stays that far on
-    its side; a place below the chin stays ``KEEP_BELOW_M`` below it (or as far as it was, if
-    nearer).  A move of ``LEEWAY_M`` is as far as the reading keeps such a hand from the head,
+    least ``KEEP_SIDE_SHARE`` of the reading's ``clear_of_head_m`` from the middle of the
+    face (the skull base's x) stays that far on its side; a place below the chin stays
+    ``clear_of_head_m`` below it (or as far as it was, if nearer).  A move of ``LEEWAY_M`` is as far as the reading keeps such a hand from the head,
     so without this a hand written beside the face was moved in front of it, its middle
     knuckle on the middle line (INFORM, TELESCOPE), and one written under the chin up to it
     (SLEEP, LEARN).  Places nearer the middle of the face move as they would, and so do places
@@ -285,16 +282,18 @@ def _keeps_side(body: BodyModel, places: np.ndarray, moves: np.ndarray) -> np.nd
     the dev dictionary for no location pass); below the chin the hands cross the body's middle
     freely.  Keeping holds below the chin costs some finger directions that a raised wrist
     would have turned nearer (14 on the dev dictionary, for 6 locations)."""
+    clear = load_reading_settings().clear_of_head_m
+    keep_side, keep_below = KEEP_SIDE_SHARE * clear, clear
     skull_x = body.memo(("skull_x",), lambda: float(body.skeleton["skullbase"].center[0]))
     chin_y = body.memo(("chin_y",), lambda: float(body.skeleton["chin_bottom"].center[1]))
     x = places[:, 0] - skull_x
     side = np.where(x < 0, -1.0, 1.0)
-    beside = (places[:, 1] > chin_y) & (np.abs(x) >= KEEP_SIDE_M)
+    beside = (places[:, 1] > chin_y) & (np.abs(x) >= keep_side)
     moved_x = places[None, :, 0] + moves[:, None, 0] - skull_x
-    keeps = ~beside | (side * moved_x >= KEEP_SIDE_M)
+    keeps = ~beside | (side * moved_x >= keep_side)
     below = chin_y - places[:, 1]
     moved_below = below[None] - moves[:, None, 1]
-    return keeps & ((below <= 0) | (moved_below >= np.minimum(below, KEEP_BELOW_M) - 1e-9))
+    return keeps & ((below <= 0) | (moved_below >= np.minimum(below, keep_below) - 1e-9))
 
 
 READ_PENALTY = (2.0, 1.0)
