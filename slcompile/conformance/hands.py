@@ -23,17 +23,9 @@ from slcompile.lexicon.variants import standard_direction
 COS45 = math.cos(math.radians(45))
 HEAD_CIRCLE = "S2ff"
 FACE_SYMBOLS = ("S300", "S36c")
-"""The bases of the face symbols (ISWA 2010 group 04, after the head circle itself): those that
-draw the head circle with their feature (the head's 36 x 35 box) count as the head."""
+"""The first and last bases of the face symbols (ISWA 2010 group 04, after the head circle
+itself): those drawn in the head's box (``HEAD_BOX``) draw the head circle with their feature."""
 HEAD_BOX = (36, 35)
-
-
-def draws_head(symbol: Symbol) -> bool:
-    """Whether ``symbol`` draws the head circle: the head (S2ff), or a face symbol drawn in the
-    head's box (eyebrows, eyes, mouth...; not the head movements, whose arrows widen it)."""
-    if symbol.base == HEAD_CIRCLE:
-        return True
-    return FACE_SYMBOLS[0] <= symbol.base <= FACE_SYMBOLS[1] and symbol.size == HEAD_BOX
 _PALM_FACING = {0: ((0.0, 0.0, -1.0), "toward the signer (-Z)"),
                 2: ((0.0, 0.0, 1.0), "away (+Z)"),
                 3: ((0.0, 1.0, 0.0), "up (+Y)"),
@@ -214,11 +206,19 @@ def rule_handshape(view: SignView, result: RuleResult) -> None:
     _judge_hands(view, result, expected, check)
 
 
+def draws_head(symbol: Symbol) -> bool:
+    """Whether ``symbol`` draws the head circle: the head (S2ff), or a face symbol drawn in the
+    head's box (eyebrows, eyes, mouth...; not the head movements, whose arrows widen it)."""
+    if symbol.base == HEAD_CIRCLE:
+        return True
+    return FACE_SYMBOLS[0] <= symbol.base <= FACE_SYMBOLS[1] and symbol.size == HEAD_BOX
+
+
 def rule_location(view: SignView, result: RuleResult) -> None:
     """Rule 4: a hand written beside, above or below the head circle (S2ff, or a face symbol
-    drawn with it: :func:`draws_head`) is on that side of
-    the head: left of it on the page -> avatar +X of skullbase; right -> -X; above -> above
-    skullbase; below the circle -> below the chin (``chin_bottom``, else skullbase y - 0.1).
+    drawn with it: :func:`draws_head`) is on that side of the head: left of it on the page ->
+    avatar +X of skullbase; right -> -X; above -> above skullbase; below the circle -> below
+    the chin (``chin_bottom``, else skullbase y - 0.1).
     A sign that draws the head more than once (a compound written as a row of faces, a face
     drawn again as it changes) has each hand judged against the circle nearest it (centre to
     centre; ties: the first written)."""
