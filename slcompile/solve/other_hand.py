@@ -14,7 +14,7 @@ from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import roomier_turns
+from slcompile.solve.stroke_path import roomier_turns, turns_in_place
 from slcompile.solve.touch import (OTHER_HAND_GAP_M, SKIN_OF_POINT, Touch, stroke_ends,
                                    touch_again, touch_candidates, touch_named)
 from slcompile.solve.turned import touch_turned
@@ -131,8 +131,8 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
     # a turn in place the arm's limits stop may go another way (as elsewhere: .reach)
     anchored = np.full(len(rows), -1)
     anchored[along[on_hold]] = hold[anchor_at[on_hold]]
-    hands = roomier_turns(body, side, rows, hands, (anchored >= 0) & np.array(
-        [r.turn != 0.0 and not r.travels for r in rows]), anchored, touched, hold)
+    hands = roomier_turns(body, side, rows, hands, (anchored >= 0) & turns_in_place(rows),
+                          anchored, touched, hold)
     held_point = touching[np.maximum(anchor_at, 0)]
     touch = Touch(touch.candidates[along],
                    np.where(on_hold, held_point, touch.named[along]),

@@ -36,6 +36,7 @@ from slcompile.solve.stroke_path import (
     steadier_runs,
     stroke_chain,
     stroke_hand_point,
+    turns_in_place,
     unflipped_runs,
 )
 from slcompile.solve.touch import (
@@ -118,9 +119,9 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
                                         touch.rows(hold), places[hold], normals[hold],
                                         contact[hold], CONTACT_GAP_M)
         # a turn in place the arm's limits stop may go the other way round
-        hands = roomier_turns(body, side, rows, hands, stroke & ~other & np.array(
-            [r.turn != 0.0 and not r.travels for r in rows]) & (anchors >= 0)
-            & ~other[np.maximum(anchors, 0)], anchors, held, np.flatnonzero(hold))
+        hands = roomier_turns(body, side, rows, hands, stroke & ~other & turns_in_place(rows)
+                              & (anchors >= 0) & ~other[np.maximum(anchors, 0)], anchors, held,
+                              np.flatnonzero(hold))
         anchored = np.maximum(anchors[stroke], 0)
         has = anchors[stroke] >= 0
         # how far the re-solves moved each hold from the target its touching point (as the arm

@@ -250,6 +250,12 @@ furthest from the hold) is tried the other way round, and a twist or shake about
 forearm as the hold holds it (:func:`roomier_turns`)."""
 
 
+def turns_in_place(samples: list[Sample]) -> np.ndarray:
+    """Per sample (N,), whether it turns the hand without travelling (what
+    :func:`roomier_turns` may take another way)."""
+    return np.array([x.turn != 0.0 and not x.travels for x in samples], bool)
+
+
 def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.ndarray,
                   turning: np.ndarray, anchors: np.ndarray, held: ArmRows,
                   hold_rows: np.ndarray) -> np.ndarray:

@@ -236,14 +236,21 @@ def touch_named(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray
     again_miss = np.linalg.norm(touch_miss(again, np.arange(len(rows)), named, places[rows],
                                             normals[rows], gap), axis=-1)
     # a hand sunk into the torso is pushed out of it later, by as much as it sinks
-    sunk = body.torso_exit(again.wrist[:, None] + np.einsum(
-        "nij,nkj->nki", again.hand, touch.candidates[rows][:, TORSO_COLUMNS]),
-        TORSO_MARGINS_M).max(axis=-1)
+    sunk = sunk_into_torso(body, again.wrist, again.hand, touch.candidates[rows])
     nearer = again_miss + sunk < miss
     solved.put(rows[nearer], ArmRows(*(getattr(again, f)[nearer] for f in ARM_ROW_FIELDS)))
     used[rows[nearer]] = targets[nearer]
     switched[rows[nearer]] = True
     return used, switched
+
+
+def sunk_into_torso(body: BodyModel, wrists: np.ndarray, hands: np.ndarray,
+                    candidates: np.ndarray) -> np.ndarray:
+    """How far (n,) the hands at ``wrists`` (n, 3) turned ``hands`` (n, 3, 3), with the hand
+    points ``candidates`` (n, P, 3: ``TABLE_POINTS``), would sink into the torso at their
+    deepest ``TORSO_POINTS`` (they are pushed out of it later by as much)."""
+    return body.torso_exit(wrists[:, None] + np.einsum(
+        "nij,nkj->nki", hands, candidates[:, TORSO_COLUMNS]), TORSO_MARGINS_M).max(axis=-1)
 
 
 def touch_miss(solved: ArmRows, rows: np.ndarray, touch: Touch, places: np.ndarray,

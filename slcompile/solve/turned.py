@@ -17,8 +17,7 @@ from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.quaternions import matrix_angles
-from slcompile.solve.touch import (TORSO_COLUMNS, TORSO_MARGINS_M, Touch, aim, touch_again,
-                                   touch_miss)
+from slcompile.solve.touch import Touch, aim, sunk_into_torso, touch_again, touch_miss
 
 TURNED_TOUCH_M = 0.012
 """A touch that still misses by more than this once re-solved with either point is tried with
@@ -93,8 +92,8 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
     if not len(rows):
         return used, turns
     off = matrix_angles(solved.hand[rows], hands[rows])
-    current = miss[retry] + _sunk(body, solved.wrist[rows], solved.hand[rows],
-                                  touch.candidates[rows]) + TURN_COST_M * off
+    current = miss[retry] + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
+                                            touch.candidates[rows]) + TURN_COST_M * off
     # each row with each turn that can leave its hand within reading of what is written
     limit = np.maximum(off, MAX_TURN)
     row, turn = np.nonzero(HAND_TURN_ANGLES[None] <= limit[:, None] + TURN_SLACK)
@@ -140,15 +139,7 @@ def _turn_score(body: BodyModel, solved: ArmRows, rows: np.ndarray, touch: Touch
     it is off by more than ``limit``."""
     miss = np.linalg.norm(touch_miss(solved, rows, touch, places, normals, gap), axis=-1)
     off = matrix_angles(solved.hand[rows], written)
-    score = miss + _sunk(body, solved.wrist[rows], solved.hand[rows], touch.candidates) \
-        + TURN_COST_M * off
+    score = miss + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
+                                   touch.candidates) + TURN_COST_M * off
     # a hand turned further than the eye reads it as written only if it was so already
     return np.where(off > limit, np.inf, score)
-
-
-def _sunk(body: BodyModel, wrists: np.ndarray, hands: np.ndarray, candidates: np.ndarray
-          ) -> np.ndarray:
-    """How far (n,) the hands would sink into the torso (they are pushed out of it later by as
-    much)."""
-    return body.torso_exit(wrists[:, None] + np.einsum(
-        "nij,nkj->nki", hands, candidates[:, TORSO_COLUMNS]), TORSO_MARGINS_M).max(axis=-1)
