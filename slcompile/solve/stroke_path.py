@@ -284,8 +284,8 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     start = np.searchsorted(hold_rows, anchors[rows])   # into held
     runs, run = np.unique(anchors[rows], return_inverse=True)
     wanted = _furthest(np.radians(np.abs([samples[r].turn for r in rows])), run, len(runs))
-    short = (_furthest(_reached(body, side, held, start, hands[rows]), run, len(runs))
-             < TURN_ROOM * wanted)[run]
+    as_asked = _reached(body, side, held, start, hands[rows])
+    short = (_furthest(as_asked, run, len(runs)) < TURN_ROOM * wanted)[run]
     if not short.any():
         return hands
     rows, start, run = rows[short], start[short], run[short]
@@ -297,7 +297,10 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     ways = [[replace(x, turn=-x.turn) for x in w] for w in (asked, about)]
     ways.insert(1, about)
     tried = np.stack([hands[rows]] + [sample_orientations(body, side, w) for w in ways])
-    reached = [_reached(body, side, held, start, t) for t in tried]
+    # the asked way as measured above; the other three in one solve
+    others = _reached(body, side, held, np.tile(start, len(ways)),
+                      tried[1:].reshape(-1, 3, 3)).reshape(len(ways), -1)
+    reached = [as_asked[short], *others]
     twists = np.array([not x.turn_toward for x in asked])
     for k in (2, 3):   # a flex bends the wrist: it has no forearm axis
         reached[k] = np.where(twists, reached[k], -1.0)
