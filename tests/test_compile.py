@@ -119,6 +119,39 @@ def test_a_text_gets_a_sentence_without_rest_between_signs():
     assert compile_text(f"{HELLO} {YES}", sentence=False).clips[-1].name == "sign-2"
 
 
+def _rotation_at(clip, joint: str, times: np.ndarray) -> np.ndarray:
+    """The one rotation track of ``joint`` in ``clip``, linearly sampled and renormalised."""
+    tracks = [t for t in clip.tracks if t.path == "rotation" and joint in t.joints]
+    assert len(tracks) == 1, f"{clip.name}: one rotation track for {joint}"
+    keys = tracks[0]
+    values = keys.values[keys.joints.index(joint)]
+    out = np.stack([np.interp(times, keys.times_s, values[:, c]) for c in range(4)], axis=-1)
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def test_a_shrug_in_one_sign_and_an_arm_in_the_next_share_the_clavicle_track():
+    # the first sign raises the left shoulder (S36e00, a face-track shrug of the clavicle);
+    # the second reaches far with the left arm, which turns that same clavicle
+    shrug = "M523x530S15d11486x492S26a03475x509S36e00477x470"
+    reach = ("AS1dc10S20e00S2ea00S15d40S15d48S2d606S2d612S15d02S15d0aM585x544S1dc10415x504"
+             "S2ea00441x486S20e00443x520S2d606563x470S2d612499x522S15d40551x491S15d48513x493"
+             "S15d02531x455S15d0a529x525")
+    first, second, sentence = compile_text(f"{shrug} {reach}").clips
+    assert sentence.name == "sentence"
+    signs = sentence.extras["signs"]
+    inside = np.linspace(signs[0]["t0"], signs[0]["t1"], 9)  # the first sign plays unshifted
+    shrugged = _rotation_at(first, "l_acromioclavicular", inside)
+    assert np.degrees(2 * np.arccos(np.abs(shrugged[:, 0]).min())) > 5, "the shoulder rises"
+    played = _rotation_at(sentence, "l_acromioclavicular", inside)
+    np.testing.assert_allclose(np.abs(np.sum(played * shrugged, axis=-1)), 1.0, atol=1e-4)
+    inner = [s for s in second.extras["segments"] if s["kind"] != "transition"]
+    own = np.linspace(inner[0]["t0"], inner[-1]["t1"], 9)
+    reached = _rotation_at(second, "l_acromioclavicular", own)
+    assert np.degrees(2 * np.arccos(np.abs(reached[:, 0]).min())) > 1, "the clavicle turns"
+    played = _rotation_at(sentence, "l_acromioclavicular", own + signs[1]["t0"] - own[0])
+    np.testing.assert_allclose(np.abs(np.sum(played * reached, axis=-1)), 1.0, atol=1e-4)
+
+
 def test_dictionaries_get_no_sentence():
     document = parse(open("examples/hello.spml", encoding="utf-8").read())
     compiled = compile_documents([document, document], BodyModel(MAN.skeleton))

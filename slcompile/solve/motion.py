@@ -288,7 +288,7 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     rotations = rotations[moving]
     face, face_clamped = face_tracks(plan, list(laid.phase_spans), laid.end, fps,
                                      body.skeleton)
-    kept, rotations, face = _merge_shared(kept, times_s, rotations, face)
+    kept, rotations, face = merge_shared(kept, times_s, rotations, face)
     segment_dicts = tuple(_seconds(s, fps) for s in laid.segments)
     clamped = laid.clamped + face_clamped
     extras = {"source": plan.source, "segments": segment_dicts, "clamped": clamped}
@@ -306,10 +306,11 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
                       segments=segment_dicts, clamped=clamped, inner=inner, extras=extras)
 
 
-def _merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarray,
-                  face: tuple[JointKeys, ...]):
+def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarray,
+                 face: tuple[JointKeys, ...]):
     """A non-manual rotation of a joint the arm also moves (a shrug of the clavicle, say) is
-    composed onto the arm's keys (sampled at the arm's times), so each joint has one track."""
+    composed onto the arm's keys (sampled at the arm's times), so each joint has one track.
+    A sentence needs it too: one sign's arm may move the joint another sign's face shrugs."""
     shared = [(t, j) for t in face if t.path == "rotation" for j in t.joints if j in joints]
     if not shared:
         return joints, rotations, face

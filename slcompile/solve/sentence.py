@@ -16,7 +16,7 @@ from slcompile.ir.pose import Clip, JointKeys
 from slcompile.solve import timing
 from slcompile.solve.body import BodyModel
 from slcompile.solve.kinematics import forward_kinematics
-from slcompile.solve.motion import MotionOptions, SolvedSign, keyed_groups
+from slcompile.solve.motion import MotionOptions, SolvedSign, keyed_groups, merge_shared
 from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.quaternions import angles_between
 
@@ -120,9 +120,12 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
             del segment["sign"]
     times = np.asarray(frames, float) / fps
     tracks = []
+    face = tuple(_face(shifts, times[-1], fps))
     if joints:
-        tracks.extend(keyed_groups(joints, times, np.stack(keys, axis=1)))
-    tracks.extend(_face(shifts, times[-1], fps))
+        rotations = np.stack(keys, axis=1)
+        _, rotations, face = merge_shared(joints, times, rotations, face)
+        tracks.extend(keyed_groups(joints, times, rotations))
+    tracks.extend(face)
     extras = {"source": " ".join(s.plan.source for s in signs), "signs": described,
               "segments": segments, "clamped": sum(s.clamped for s in signs)}
     return Clip(name, tuple(tracks), extras)
