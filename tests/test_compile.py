@@ -13,6 +13,8 @@ import pytest
 from gltf_tools import positions, read_glb, three_check, validate
 from slcompile.compiler import choose_avatar, compile_to_gltf, fingerspelling
 from slcompile.pipeline import CompileOptions, compile_documents
+from slcompile.conformance import judge
+from slcompile.solve import sentence
 from slcompile.solve.body import BodyModel
 from slcompile.syntax import parse
 
@@ -150,6 +152,24 @@ def test_a_shrug_in_one_sign_and_an_arm_in_the_next_share_the_clavicle_track():
     assert np.degrees(2 * np.arccos(np.abs(reached[:, 0]).min())) > 1, "the clavicle turns"
     played = _rotation_at(sentence, "l_acromioclavicular", own + signs[1]["t0"] - own[0])
     np.testing.assert_allclose(np.abs(np.sum(played * reached, axis=-1)), 1.0, atol=1e-4)
+
+
+def test_a_way_between_two_signs_of_a_text_goes_round_the_torso(monkeypatch):
+    # dev dictionary: from the first sign's end the right hand goes down to touch the chest;
+    # on the straight way there its fingertips went into the chest
+    text = ("AS10012S20500S2d405S2ff00M552x553S10012506x510S2ff00482x483S20500494x504"
+            "S2d405513x530 AS15a01S20500S30a00S33e00M518x557S15a01492x530S20500488x546"
+            "S30a00482x482S33e00482x482")
+
+    def torso_failures() -> list[str]:
+        output = compile_to_gltf([parse(text, fmt="fsw")], avatar=MAN, mesh=False)
+        found = judge(output.gltf.glb(), only=["plausibility"], examples=10)["plausibility"]
+        return [f.measured for f in found.failures if "torso" in f.measured]
+
+    assert torso_failures() == []
+    monkeypatch.setattr(sentence, "_round_the_torso", lambda body, joints, between, ends,
+                        starts: [[end, start] for end, start in zip(ends, starts)])
+    assert torso_failures() != []
 
 
 def test_dictionaries_get_no_sentence():

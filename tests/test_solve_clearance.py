@@ -11,13 +11,14 @@ import pytest
 
 from slcompile.body import load_skeleton
 from slcompile.body.limits import apply_limits
-from slcompile.compiler import choose_avatar, compile_to_gltf
+from slcompile.compiler import body_model, choose_avatar, compile_to_gltf
 from slcompile.conformance import judge
 from slcompile.pipeline import check
 from slcompile.resolve import resolve
 from slcompile.solve import motion
 from slcompile.solve.arms import ARM_JOINTS, hand_orientations, solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve import clearance
 from slcompile.solve.clearance import TorsoClearance
 from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.kinematics import forward_kinematics
@@ -137,3 +138,32 @@ def test_the_same_plans_give_the_same_keys_with_vias():
     first, second = (motion.solve_plans([plan], BodyModel(SKELETON))[0] for _ in range(2))
     assert np.array_equal(first.rotations, second.rotations)
     assert np.array_equal(first.times, second.times)
+
+
+SWING = "M521x541S36d00479x459S15a46487x515S17c10501x492S22104493x483S20500494x530"
+"""Dev dictionary: in one step of its stroke (the arm swinging round from a touch on the
+stomach) the Man's right hand went 11 cm into the chest and out again between the step's
+midpoint and its keys."""
+
+
+def deepest_hand_point(body: BodyModel, solved) -> float:
+    """How deep (metres) any point of the right hand goes into the torso at the solved
+    sign's keys, by forward kinematics of every keyed joint."""
+    below, seen = [], {"r_wrist"}
+    for name in body.skeleton.names:
+        if body.skeleton[name].parent in seen:
+            seen.add(name)
+            below.append(name)
+    posed = forward_kinematics(body.skeleton, dict(zip(solved.joints, solved.rotations)),
+                               joints=["r_wrist", *below])
+    points = np.stack([posed.positions[n] for n in ["r_wrist", *below]], axis=1)
+    ahead = points[..., 2] > body.skeleton["vt6"].center[2]  # torso_exit counts the back too
+    return float(np.where(ahead, body.torso_exit(points, margin=0.0), 0.0).max())
+
+
+def test_a_stroke_step_the_arm_swings_round_in_is_followed_at_more_fractions(monkeypatch):
+    body = body_model(choose_avatar("man"))
+    followed = motion.solve_plans([plan_of(SWING)], body)[0]
+    assert deepest_hand_point(body, followed) < 0.05
+    monkeypatch.setattr(clearance, "STROKE_STEP_RADIANS", np.inf)  # the midpoint alone
+    assert deepest_hand_point(body, motion.solve_plans([plan_of(SWING)], body)[0]) > 0.09

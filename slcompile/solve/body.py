@@ -28,6 +28,18 @@ CURL_STEP = 5.0
 """Finger-movement curls are posed in steps of this many degrees (finer is not visible)."""
 
 
+def ellipse_exit(dx: np.ndarray, dz: np.ndarray, nx: np.ndarray, nz: np.ndarray, a, b
+                 ) -> np.ndarray:
+    """How far points at (dx, dz) from the centre of an ellipse of semi-axes (a, b) go along
+    the unit direction (nx, nz) to its boundary: the larger root of the ellipse's equation
+    (alpha t^2 + beta t + gamma = 0), negative where a point is outside and the way leads
+    away from it (broadcast over the arrays)."""
+    alpha = (nx / a) ** 2 + (nz / b) ** 2
+    beta = 2 * (dx * nx / a ** 2 + dz * nz / b ** 2)
+    gamma = (dx / a) ** 2 + (dz / b) ** 2 - 1.0
+    return (-beta + np.sqrt(np.maximum(beta ** 2 - 4 * alpha * gamma, 0.0))) / (2 * alpha)
+
+
 @dataclass(frozen=True, slots=True)
 class HandPose:
     """Finger and thumb rotations of one hand (w, x, y, z), through the limits, with how many
@@ -109,6 +121,32 @@ class BodyModel:
         front = cz + (az + margin) * np.sqrt(across)
         inside = (y > low) & (y < high) & (across > 0) & (z < front)
         return np.where(inside, front - z, 0.0)
+
+    def torso_way_out(self, points: np.ndarray, margin: float | np.ndarray = TORSO_MARGIN_M
+                      ) -> np.ndarray:
+        """For each set of points (N, P, 3) of one hand, the shortest move (N, 3) out along
+        the torso's normal at its deepest point (turned forward where that points back: a
+        hand never leaves through the back) that takes all of them ``margin`` outside the
+        torso's ellipse; 0 for a hand with no point inside it.  Unlike :meth:`torso_exit`,
+        which measures forward (and counts the space behind the back), a hand beside the
+        chest goes out sideways by its real depth."""
+        def centre(name):
+            return np.asarray(self.skeleton[name].center, float)
+        low, high, chest = centre("vl5")[1], centre("vt1")[1], centre("vt6")
+        a = TORSO_SEMI_AXES_M[0] + np.asarray(margin, float)
+        b = TORSO_SEMI_AXES_M[1] + np.asarray(margin, float)
+        dx, dz = points[..., 0] - chest[0], points[..., 2] - chest[2] - TORSO_DEPTH_M
+        level = (points[..., 1] > low) & (points[..., 1] < high)
+        radius = np.where(level, (dx / a) ** 2 + (dz / b) ** 2, np.inf)
+        inside = radius < 1.0
+        rows = np.arange(len(points))
+        normal = self.torso_normal(points[rows, np.argmin(radius, axis=1)])
+        normal[:, 2] = np.maximum(normal[:, 2], 0.0)
+        normal[np.linalg.norm(normal, axis=-1) < 1e-9] = (0.0, 0.0, 1.0)
+        normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+        root = ellipse_exit(dx, dz, normal[:, None, 0], normal[:, None, 2], a, b)
+        distance = np.where(inside, np.maximum(root, 0.0), 0.0).max(axis=1)
+        return normal * distance[:, None]
 
     def torso_normal(self, points: np.ndarray) -> np.ndarray:
         """Unit horizontal directions (..., 3) out of the torso's ellipse at ``points``."""

@@ -24,14 +24,26 @@ import numpy as np
 from slcompile.body.limits import euler_in_box, matrix_from_quaternion, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
-from slcompile.solve.body import TORSO_DEPTH_M, TORSO_SEMI_AXES_M
+from slcompile.solve.body import TORSO_DEPTH_M, TORSO_SEMI_AXES_M, ellipse_exit
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.solve.quaternions import slerp
+from slcompile.solve.quaternions import angles_between, slerp
 
 TRANSITION_SAMPLES = 7
 STROKE_SAMPLES = 1
 """Fractions of the way (evenly spread, the keys not counted) at which a transition and a
-stroke's step between two samples are followed."""
+stroke's step between two samples are followed at least."""
+STROKE_STEP_RADIANS = np.radians(15.0)
+"""A stroke's step in which an arm joint turns further is followed at one more fraction per
+this angle (up to ``TRANSITION_SAMPLES``): a step where the arm swings round can take the hand
+through the chest and out again between two fractions (a midpoint alone missed 11 cm)."""
+TRANSITION_STEP_RADIANS = np.radians(6.0)
+MOST_SAMPLES = 31
+"""A transition is followed at a fraction per this much of its largest joint turn (up to
+``MOST_SAMPLES``): a hand can graze a corner of the chest for a tenth of the way (seven
+fractions missed 2.5 cm between two signs of a text)."""
+DEEPER_THAN_KEY_M = 0.01
+"""The way from or to a key inside the torso gets a via where it goes this much deeper than
+that key."""
 CLEAR_MARGIN_M = 0.015
 """How far outside the torso's ellipse a via puts the hand's deepest point (the check itself
 uses the ellipse as it is: the body's, already a little generous)."""
@@ -156,6 +168,22 @@ class TorsoClearance:
             out[:, j] = quaternion_from_euler(wanted, order)
         return out
 
+    def _hand_along(self, arm: _Arm, keys: np.ndarray, offsets: np.ndarray,
+                    pair: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+        """The hand's points (N, P, 3, wrist frame) at ``fraction`` of the way from key
+        ``pair`` to the next, given each key's (``offsets``): where the hand changes shape,
+        its joints slerped and posed (a curling finger sweeps out an arc, which straight
+        lines between its ends cut inside), elsewhere the keys' own."""
+        local = offsets[pair] + fraction[:, None, None] * (offsets[pair + 1] - offsets[pair])
+        reshaped = np.flatnonzero(np.any(offsets[pair] != offsets[pair + 1], axis=(1, 2)))
+        if len(reshaped):
+            poses = np.zeros((len(reshaped), keys.shape[1], 4))
+            for column in arm.hand_columns[arm.hand_columns >= 0]:
+                poses[:, column] = slerp(keys[pair[reshaped], column],
+                                         keys[pair[reshaped] + 1, column], fraction[reshaped])
+            local[reshaped] = self._hand_shape(arm, poses)
+        return local
+
     def _wrist_frames(self, arm: _Arm, rotations: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Wrist positions (N, 3) and hand orientations (N, 3, 3) of arm rotations (N, 4, 4)
@@ -197,13 +225,9 @@ class TorsoClearance:
                            dz[rows, deepest] / az ** 2], axis=-1)
         length = np.linalg.norm(normal, axis=-1, keepdims=True)
         normal = np.where(length > 1e-9, normal / np.maximum(length, 1e-12), [0.0, 0.0, 1.0])
-        # each point's way out along the normal: the positive root of the ellipse's equation
-        a, b = ax + CLEAR_MARGIN_M, az + CLEAR_MARGIN_M
-        nx, nz = normal[:, None, 0], normal[:, None, 2]
-        alpha = (nx / a) ** 2 + (nz / b) ** 2
-        beta = 2 * (dx * nx / a ** 2 + dz * nz / b ** 2)
-        gamma = (dx / a) ** 2 + (dz / b) ** 2 - 1.0
-        root = (-beta + np.sqrt(np.maximum(beta ** 2 - 4 * alpha * gamma, 0.0))) / (2 * alpha)
+        # each point's way out along the normal
+        root = ellipse_exit(dx, dz, normal[:, None, 0], normal[:, None, 2],
+                            ax + CLEAR_MARGIN_M, az + CLEAR_MARGIN_M)
         push = np.where(inside, np.maximum(root, 0.0), 0.0).max(axis=1)
         return push, normal
 
@@ -216,7 +240,8 @@ class TorsoClearance:
         help it): at the path's deepest sample, with the arm of the hand inside re-solved for
         its wrist moved out of the torso (the hand's orientation kept), the rest of the pose
         interpolated.  Transitions (``eased``) are followed at ``TRANSITION_SAMPLES``
-        fractions of the way, the short steps of a stroke at ``STROKE_SAMPLES``."""
+        fractions of the way or one a ``TRANSITION_STEP_RADIANS`` of their largest joint
+        turn, the steps of a stroke at ``STROKE_SAMPLES`` or one a ``STROKE_STEP_RADIANS``."""
         if not self._arms or len(keys) < 2:
             return []
         found: dict[int, tuple[float, float, str, np.ndarray, np.ndarray]] = {}
@@ -226,7 +251,13 @@ class TorsoClearance:
             intervals = np.flatnonzero(checked & moving)
             if not len(intervals):
                 continue
-            counts = np.where(eased[intervals], TRANSITION_SAMPLES, STROKE_SAMPLES)
+            turn = angles_between(arm_keys[intervals], arm_keys[intervals + 1]).max(axis=1)
+            counts = np.where(
+                eased[intervals],
+                np.clip(np.ceil(turn / TRANSITION_STEP_RADIANS).astype(int),
+                        TRANSITION_SAMPLES, MOST_SAMPLES),
+                np.clip(np.ceil(turn / STROKE_STEP_RADIANS).astype(int),
+                        STROKE_SAMPLES, TRANSITION_SAMPLES))
             pair = np.repeat(intervals, counts)
             step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
             fraction = (step + 1) / (np.repeat(counts, counts) + 1)
@@ -236,19 +267,22 @@ class TorsoClearance:
             if not near.any():
                 continue
             pair, fraction, wrist, hand = pair[near], fraction[near], wrist[near], hand[near]
-            # the hand's points of the keys met, and whether those keys are outside (a key
-            # inside is the reaching's to fix: a via cannot help it)
+            # the hand's points of the keys met, and how deep those keys are (two keys
+            # inside are the reaching's to fix: a via cannot help them; the way from or to
+            # one key inside, a touch on the chest say, is followed for going deeper)
             met = np.unique(np.concatenate([pair, pair + 1]))
             offsets = np.zeros((len(keys), len(arm.hand_parents) + 2, 3))
             offsets[met] = self._hand_points(arm, keys[met])
             key_wrist, key_hand = self._wrist_frames(arm, arm_keys[met])
-            inside = np.zeros(len(keys), bool)
-            inside[met] = self._pushes(key_wrist[:, None] + offsets[met] @ np.transpose(
-                key_hand, (0, 2, 1)))[0] > 0
-            clear = ~inside[pair] & ~inside[pair + 1]
+            key_push = np.zeros(len(keys))
+            key_push[met] = self._pushes(key_wrist[:, None] + offsets[met] @ np.transpose(
+                key_hand, (0, 2, 1)))[0]
+            clear = (key_push[pair] == 0) | (key_push[pair + 1] == 0)
             pair, fraction, wrist, hand = pair[clear], fraction[clear], wrist[clear], hand[clear]
-            local = offsets[pair] + fraction[:, None, None] * (offsets[pair + 1] - offsets[pair])
+            local = self._hand_along(arm, keys, offsets, pair, fraction)
             push, normal = self._pushes(wrist[:, None] + local @ np.transpose(hand, (0, 2, 1)))
+            ends = np.maximum(key_push[pair], key_push[pair + 1])
+            push = np.where(push > np.where(ends > 0, ends + DEEPER_THAN_KEY_M, 0.0), push, 0.0)
             # each interval's deepest sample
             inside = np.flatnonzero(push > 0)
             if not len(inside):

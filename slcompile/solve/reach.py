@@ -27,6 +27,7 @@ from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientation
 from slcompile.solve.arms import ARM_JOINTS, READ_LIMIT, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.other_hand import touch_other_hand
+from slcompile.solve.pair_clearance import keep_pairs_out_of_torso
 from slcompile.solve.quaternions import matrix_angles
 from slcompile.solve.samples import Sample
 from slcompile.solve.stroke_path import (
@@ -189,6 +190,7 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
     for side in SIDES:
         touch_other_hand([k for k in deferred if k[1] == side], side, samples, results,
                           chosen, body)
+    keep_pairs_out_of_torso(deferred, samples, results, body)
     return results
 
 

@@ -3,7 +3,8 @@
 Each sign's start is reached from the previous sign's end by a transition of its own, timed
 like every transition (by the distance the hands travel and the angle the joints turn, eased
 by the minimum-jerk profile): co-articulation by motion, with no return to rest between signs.
-Punctuation adds its pause.  Face tracks keep their timing relative to their sign.
+A transition that would take a hand through the torso goes round it by via poses, as the
+transitions within a sign do.  Punctuation adds its pause.  Face tracks keep their timing relative to their sign.
 """
 
 from __future__ import annotations
@@ -14,9 +15,12 @@ import numpy as np
 
 from slcompile.ir.pose import Clip, JointKeys
 from slcompile.solve import timing
+from slcompile.solve.arms import ARM_JOINTS
 from slcompile.solve.body import BodyModel
+from slcompile.solve.clearance import TorsoClearance
 from slcompile.solve.kinematics import forward_kinematics
-from slcompile.solve.motion import MotionOptions, SolvedSign, keyed_groups, merge_shared
+from slcompile.solve.motion import (CLEARANCE_ROUNDS, MotionOptions, SolvedSign, keyed_groups,
+                                    merge_shared)
 from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.quaternions import angles_between
 
@@ -44,7 +48,11 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
                   body: BodyModel, options: MotionOptions) -> Clip:
     """One clip of ``signs`` in order; ``pauses[i]`` seconds of stillness before sign i."""
     fps = options.fps
-    names = set(j for s in signs for j in s.joints)
+    moving = set(j for s in signs for j in s.joints)
+    names = set(moving)
+    for prefix in ("r_", "l_"):  # the whole arm of a side that moves, for the torso's check
+        if any(prefix + j in names for j in ARM_JOINTS):
+            names |= {prefix + j for j in ARM_JOINTS}
     joints = tuple(j for j in body.skeleton.names if j in names)
     between = PoseInterpolator(body.skeleton, joints)
     keys: list[np.ndarray] = []
@@ -58,15 +66,24 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
     spans[-1] = (spans[-1][0], len(signs[-1].times) - 1)
     # every transition goes from one sign's last key to the next one's first: how far the
     # wrists travel in each, all worked out at once
-    travels = np.zeros(len(signs))
+    # (and where one would take a hand through the torso, it goes round by via poses)
+    ways: list[list[np.ndarray]] = [[]]   # per sign, the poses its transition passes
+    legs: list[list[float]] = [[]]        # and how far the wrists travel on each leg
     if len(signs) > 1:
         ends = np.array([full[n][spans[n][1]] for n in range(len(signs) - 1)])
         starts = np.array([full[n][spans[n][0]] for n in range(1, len(signs))])
         meeting = np.concatenate([ends, starts])
-        wrists = _wrists(body, joints, meeting)
         between.remember(meeting)
-        travels[1:] = np.linalg.norm(wrists[:len(ends)] - wrists[len(ends):],
-                                     axis=-1).max(axis=-1)
+        paths = _round_the_torso(body, joints, between, ends, starts)
+        vias = [pose for path in paths for pose in path[1:-1]]
+        wrists = _wrists(body, joints, np.concatenate([meeting, vias]) if vias else meeting)
+        count, via_at = len(ends), 2 * len(ends)
+        for n, path in enumerate(paths):
+            at = [n, *range(via_at, via_at + len(path) - 2), count + n]
+            via_at += len(path) - 2
+            ways.append(path[1:-1])
+            legs.append([float(np.linalg.norm(wrists[a] - wrists[b], axis=-1).max(axis=-1))
+                         for a, b in zip(at, at[1:])])
     for number, sign in enumerate(signs):
         own = full[number]
         own_frames = sign.times * fps  # whole frames, and the keys densified between them
@@ -76,22 +93,27 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
             if gap:
                 keys.append(keys[-1])
                 frames.append(frames[-1] + gap)
-            start = frames[-1]
-            degrees = float(np.degrees(angles_between(keys[-1], own[first])).max()) \
-                if joints else 0.0
-            duration = timing.frames(timing.transition_s(degrees, float(travels[number]),
-                                                         options.speed), fps,
-                                     minimum=len(timing.EASE_FRACTIONS) + 1)
-            base = keys[-1]
-            if joints:
-                needed = max(len(timing.EASE_FRACTIONS) + 1,
-                             between.keys_needed(base, own[first]))
-                uniform = np.arange(1, needed) / needed
-                keys.extend(between.between(base, own[first], timing.minimum_jerk(uniform)))
-                frames.extend((start + duration * uniform).tolist())
-            segments.append({"t0": start / fps, "t1": (start + duration) / fps,
+            start = at = frames[-1]
+            path = [keys[-1], *ways[number], own[first]]
+            for leg, (base, target) in enumerate(zip(path, path[1:])):
+                degrees = float(np.degrees(angles_between(base, target)).max()) \
+                    if joints else 0.0
+                duration = timing.frames(timing.transition_s(degrees, legs[number][leg],
+                                                             options.speed), fps,
+                                         minimum=len(timing.EASE_FRACTIONS) + 1)
+                if joints:
+                    needed = max(len(timing.EASE_FRACTIONS) + 1,
+                                 between.keys_needed(base, target))
+                    uniform = np.arange(1, needed) / needed
+                    keys.extend(between.between(base, target, timing.minimum_jerk(uniform)))
+                    frames.extend((at + duration * uniform).tolist())
+                at += duration
+                if leg < len(path) - 2:  # a via: the way goes out round the body and in
+                    keys.append(target)
+                    frames.append(at)
+            segments.append({"t0": start / fps, "t1": at / fps,
                              "kind": "transition", "symbols": [], "sign": None})
-            offset = start + duration - own_frames[first]
+            offset = at - own_frames[first]
         else:
             offset = 0
         for k in range(first, last + 1):
@@ -123,12 +145,45 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
     face = tuple(_face(shifts, times[-1], fps))
     if joints:
         rotations = np.stack(keys, axis=1)
-        _, rotations, face = merge_shared(joints, times, rotations, face)
+        # an arm joint no sign moves is keyed only where a via round the torso turns it
+        used = np.array([j in moving for j in joints]) | np.any(
+            np.abs(rotations - IDENTITY) > 0.0, axis=(1, 2))
+        joints = tuple(j for j, u in zip(joints, used) if u)
+        _, rotations, face = merge_shared(joints, times, rotations[used], face)
         tracks.extend(keyed_groups(joints, times, rotations))
     tracks.extend(face)
     extras = {"source": " ".join(s.plan.source for s in signs), "signs": described,
               "segments": segments, "clamped": sum(s.clamped for s in signs)}
     return Clip(name, tuple(tracks), extras)
+
+
+def _round_the_torso(body: BodyModel, joints: tuple[str, ...], between: PoseInterpolator,
+                     ends: np.ndarray, starts: np.ndarray) -> list[list[np.ndarray]]:
+    """Per transition, the poses of its way from ``ends[n]`` to ``starts[n]``: those two, with
+    via poses between where the way would take a hand through the torso
+    (:meth:`TorsoClearance.vias`, as within a sign: up to ``CLEARANCE_ROUNDS`` rounds, each
+    checking the ways to and from the vias of the one before)."""
+    paths = [[end, start] for end, start in zip(ends, starts)]
+    if not joints:
+        return paths
+    clearance = body.memo(("clearance", joints), lambda: TorsoClearance(body.skeleton, joints))
+    pending = list(range(len(paths)))
+    for _ in range(CLEARANCE_ROUNDS):
+        if not pending:
+            break
+        keys = np.concatenate([np.stack(paths[n]) for n in pending])
+        # the legs of each way, none from one way's last pose to the next one's first
+        checked = np.concatenate([np.append(np.ones(len(paths[n]) - 1, bool), False)
+                                  for n in pending])[:-1]
+        firsts = np.cumsum([0] + [len(paths[n]) for n in pending])
+        changed = set()
+        for via in sorted(clearance.vias(keys, checked, np.ones_like(checked), between),
+                          key=lambda v: -v.interval):  # from the last: indices stay valid
+            m = int(np.searchsorted(firsts, via.interval, side="right")) - 1
+            paths[pending[m]].insert(via.interval - int(firsts[m]) + 1, via.pose)
+            changed.add(pending[m])
+        pending = sorted(changed)
+    return paths
 
 
 def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float) -> list[JointKeys]:
