@@ -44,6 +44,9 @@ fractions missed 2.5 cm between two signs of a text)."""
 DEEPER_THAN_KEY_M = 0.01
 """The way from or to a key inside the torso gets a via where it goes this much deeper than
 that key."""
+RESHAPE_NEAR_M = 0.05
+"""A hand changing shape along a way is posed only where straight lines between its keys'
+points pass this near the torso (a finger's arc strays from them by a few centimetres)."""
 CLEAR_MARGIN_M = 0.015
 """How far outside the torso's ellipse a via puts the hand's deepest point (the check itself
 uses the ellipse as it is: the body's, already a little generous)."""
@@ -169,13 +172,19 @@ class TorsoClearance:
         return out
 
     def _hand_along(self, arm: _Arm, keys: np.ndarray, offsets: np.ndarray,
-                    pair: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+                    pair: np.ndarray, fraction: np.ndarray, wrist: np.ndarray,
+                    hand: np.ndarray) -> np.ndarray:
         """The hand's points (N, P, 3, wrist frame) at ``fraction`` of the way from key
-        ``pair`` to the next, given each key's (``offsets``): where the hand changes shape,
-        its joints slerped and posed (a curling finger sweeps out an arc, which straight
-        lines between its ends cut inside), elsewhere the keys' own."""
+        ``pair`` to the next, given each key's (``offsets``) and the wrist's place and frame
+        there: where the hand changes shape near the torso, its joints slerped and posed (a
+        curling finger sweeps out an arc, which straight lines between its ends cut inside),
+        elsewhere the straight lines between the keys' own."""
         local = offsets[pair] + fraction[:, None, None] * (offsets[pair + 1] - offsets[pair])
-        reshaped = np.flatnonzero(np.any(offsets[pair] != offsets[pair + 1], axis=(1, 2)))
+        reshaped = np.any(offsets[pair] != offsets[pair + 1], axis=(1, 2))
+        if reshaped.any():
+            reshaped &= self._within(wrist[:, None] + local @ np.transpose(hand, (0, 2, 1)),
+                                     RESHAPE_NEAR_M)
+        reshaped = np.flatnonzero(reshaped)
         if len(reshaped):
             poses = np.zeros((len(reshaped), keys.shape[1], 4))
             for column in arm.hand_columns[arm.hand_columns >= 0]:
@@ -207,6 +216,16 @@ class TorsoClearance:
         ax, az = TORSO_SEMI_AXES_M
         return ((wrist[:, 1] > low - reach) & (wrist[:, 1] < high + reach)
                 & (np.abs(wrist[:, 0] - cx) < ax + reach) & (np.abs(wrist[:, 2] - cz) < az + reach))
+
+    def _within(self, points: np.ndarray, distance: float) -> np.ndarray:
+        """Which hands (N,) of points (N, P, 3) have a point within about ``distance`` of the
+        torso (inside its ellipse grown by that much, at its heights)."""
+        low, high, cx, cz = self._torso
+        ax, az = TORSO_SEMI_AXES_M
+        level = (points[..., 1] > low) & (points[..., 1] < high)
+        radius = ((points[..., 0] - cx) / (ax + distance)) ** 2 + (
+            (points[..., 2] - cz) / (az + distance)) ** 2
+        return np.any(level & (radius < 1.0), axis=1)
 
     def _pushes(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For hand points (N, P, 3): how far (N,) the hand must move, and which way (N, 3,
@@ -279,7 +298,7 @@ class TorsoClearance:
                 key_hand, (0, 2, 1)))[0]
             clear = (key_push[pair] == 0) | (key_push[pair + 1] == 0)
             pair, fraction, wrist, hand = pair[clear], fraction[clear], wrist[clear], hand[clear]
-            local = self._hand_along(arm, keys, offsets, pair, fraction)
+            local = self._hand_along(arm, keys, offsets, pair, fraction, wrist, hand)
             push, normal = self._pushes(wrist[:, None] + local @ np.transpose(hand, (0, 2, 1)))
             ends = np.maximum(key_push[pair], key_push[pair + 1])
             push = np.where(push > np.where(ends > 0, ends + DEEPER_THAN_KEY_M, 0.0), push, 0.0)
