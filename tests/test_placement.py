@@ -56,3 +56,11 @@ def test_under_chin_is_below_the_chin_and_off_the_page():
     sites = load_sites()
     assert sites["under_chin"].position[1] < sites["chin"].position[1]
     assert not sites["under_chin"].on_page
+
+
+def test_shoulder_star_of_a_hand_below_at_the_face_goes_under_the_chin():
+    """WATER: the W hand written below the circle at the chin, its star drawn out to its left
+    (nearest the left shoulder on the page): the hand's place says the chin, touched from
+    below."""
+    hold = contact_hold("M518x542S18717490x518S30004482x483S20600467x518")
+    assert hold.contact.site == "under_chin"

@@ -16,7 +16,9 @@ circle, the shoulder line, or (with neither written) neutral signing space.
   exceptions that follow the hand it belongs to (the nearest hand symbol, as the movement rules
   attach it), since hands are written at the position of contact: a star read as the touching
   hand's own shoulder, which that arm cannot reach, is read at the hand's written place instead
-  (a star written beside a hand below-right of the head: SAY, BIRTHDAY); and a contact of a hand
+  (a star written beside a hand below-right of the head: SAY, BIRTHDAY), as is a star read as
+  either shoulder whose hand is written below the circle at the lower face (WATER, SWEET: the
+  star drawn out beside the hand's top); and a contact of a hand
   written below the head circle on the face (nose, cheeks, mouth, chin) touches it from below,
   under the chin, where the hand is drawn (THANK-YOU, DENY, CUTE).
 * **Touching from the side.** For the plan (not the reading, which keeps the site written), a
@@ -190,6 +192,9 @@ OWN_SHOULDER = {"right": "r_shoulder", "left": "l_shoulder"}
 """The shoulder of each hand's own arm, which its hand cannot touch."""
 OWN_SHOULDER_FRONT = {"right": "r_shoulder_front", "left": "l_shoulder_front"}
 """Where a hand read at its own shoulder stands instead: in front of it (sites.tsv)."""
+SHOULDERS = frozenset(OWN_SHOULDER.values())
+"""Both shoulders: a star of a hand written below the head circle at the lower face that reads
+as either is the hand's touch at the face (:func:`_contact_site`)."""
 FACE_FROM_BELOW = frozenset({"nose", "r_cheek", "l_cheek", "mouth", "chin"})
 """Face sites a hand written below the head circle touches from below (``under_chin``): the
 lower face; not the ears (SECRETARY's pencil behind the ear is written with the hand at the
@@ -200,16 +205,21 @@ def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
                   sites: Mapping[str, Site]) -> Site:
     """The site of a contact star written against the head circle, after the two exceptions of
     the module docstring: read at its hand's written place when the star reads as that hand's
-    own shoulder; under the chin when that hand is written below the circle and the star reads
-    as a face site.  The hand is the nearest hand symbol (ties: the first written)."""
+    own shoulder, or as either shoulder when the hand is written below the circle at the lower
+    face (:data:`FACE_FROM_BELOW`: the star drawn beside the hand's top, out toward the
+    shoulder line: WATER, SWEET, RIVER; the hand is written at the position of contact); under
+    the chin when that hand is written below the circle and the star reads as a face site.
+    The hand is the nearest hand symbol (ties: the first written)."""
     hand = min(frame.hands, key=lambda h: math.dist(h.centre, star))
     side = "right" if hand.rotation < 8 else "left"  # page sides, as the star is read
     frame = near_head(frame, hand.centre)
     written = written_point(hand, frame)
-    if site.name == OWN_SHOULDER[side]:
-        site = _nearest_site((written.x - frame.origin[0], written.y - frame.origin[1]), sites)
-    if site.name in FACE_FROM_BELOW and "below" in _written_sides(written.centre, frame, False) \
-            and "under_chin" in sites:
+    at_hand = _nearest_site((written.x - frame.origin[0], written.y - frame.origin[1]), sites)
+    below = "below" in _written_sides(written.centre, frame, False)
+    if site.name == OWN_SHOULDER[side] or (
+            below and site.name in SHOULDERS and at_hand.name in FACE_FROM_BELOW):
+        site = at_hand
+    if site.name in FACE_FROM_BELOW and below and "under_chin" in sites:
         site = sites["under_chin"]
     return site
 

@@ -17,7 +17,7 @@ applied inside the arm solver only.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -129,7 +129,7 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         # move with it; each stroke sample touches with the point that meets the surface
         # first (keeping the hold's instead only pushes more strokes into the torso, measured)
         touching = touch.which(hands, normals)
-        ends = Touch(touch.candidates[hold], touch.named[hold], touch.chooses[hold] & ~switched)
+        ends = replace(touch.rows(hold), chooses=touch.chooses[hold] & ~switched)
         touching[hold] = ends.which(held.hand, normals[hold])
         moved = np.zeros_like(targets)
         moved[hold] = targets[hold] - shift[hold] - aim(

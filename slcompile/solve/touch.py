@@ -90,27 +90,47 @@ SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
 """``SKIN_DEPTH_M`` per point of ``POINT_NAMES`` (0 for a point on the surface)."""
 
 
+FROM_BELOW = {"under_chin": (0.0, -0.866, 0.5)}
+"""Sites a hand reaches up to from below, and the way it comes from: from below and a little in
+front (30 degrees off straight down), so that the touching point is near the top of the hand
+and the hand hangs below the site (a hand written below the head circle touching the lower
+face, :mod:`slcompile.analyse.placement`; SignSpelling Rule 1, the hand is written where it
+is).  The skin still meets the site along its ``outward`` (sites.tsv: down and forward, 45
+degrees); chosen along that, the point nearest the throat touched, and a fist or a hand held
+up had its knuckles at the chin's height.  Measured on 1,500 dev signs: straight from below
+(the topmost point) hung the hand so low that the wrist met the chest and the touch was
+pushed off it (13 contacts lost); 15 degrees off it, 5; 30 degrees, none, for 3 locations."""
+
+
 @dataclass(frozen=True, eq=False)
 class Touch:
     """Per row, the hand's points (``TABLE_POINTS``, wrist frame, (N, P, 3); the first of them
     the ones that may touch, ``POINT_NAMES``), the row's own point (N,) and whether the row
-    touches with whichever of them meets the surface first (N,) rather than with its own."""
+    touches with whichever of them meets the surface first (N,) rather than with its own;
+    ``approach``, per row, the way the hand comes to its site when that is not against the
+    site's outward normal (:data:`FROM_BELOW`; zero rows: the normal's way)."""
 
     candidates: np.ndarray
     named: np.ndarray
     chooses: np.ndarray
+    approach: np.ndarray | None = None
 
     def rows(self, take: np.ndarray) -> Touch:
-        return Touch(self.candidates[take], self.named[take], self.chooses[take])
+        return Touch(self.candidates[take], self.named[take], self.chooses[take],
+                     None if self.approach is None else self.approach[take])
 
     def which(self, hands: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """Per row, the index (into ``POINT_NAMES``) of the point that touches for the hands
         turned ``hands``: for a choosing row the one whose skin reaches furthest against the
-        site's outward ``normals`` (the part of the hand that meets the surface first), for
-        another its own."""
+        site's outward ``normals``, or its ``approach`` (the part of the hand that meets the
+        surface first), for another its own."""
         which = self.named.copy()
         if self.chooses.any():
-            toward = np.einsum("nji,nj->ni", hands[self.chooses], -normals[self.chooses])
+            ways = normals
+            if self.approach is not None:
+                given = np.any(self.approach != 0.0, axis=-1)
+                ways = np.where(given[:, None], self.approach, normals)
+            toward = np.einsum("nji,nj->ni", hands[self.chooses], -ways[self.chooses])
             touching = self.candidates[self.chooses][:, :len(POINT_NAMES)]
             reach = np.einsum("nkj,nj->nk", touching, toward) + SKIN_OF_POINT
             which[self.chooses] = np.argmax(reach, axis=1)
@@ -150,12 +170,17 @@ def aim(candidates: np.ndarray, which: np.ndarray, hands: np.ndarray, places: np
 
 def touch_candidates(body: BodyModel, side: str, rows: list[Sample]) -> Touch:
     """The touching points of ``rows`` (see :class:`Touch`): a touch chooses its point unless
-    it is the palm on a body site (a grasp, or a flat hand laid on the body)."""
+    it is the palm on a body site (a grasp, or a flat hand laid on the body); a hand held at a
+    site reached from below (:data:`FROM_BELOW`) without touching it is placed there by its
+    topmost point too, where the touch before it put the hand, not by its palm (which put the
+    fingers of a hand held up over the chin)."""
     table, which = hand_point_table(body, side, rows)
     named = np.fromiter((POINT_NAMES.index(r.point) for r in rows), int, len(rows))
-    chooses = np.fromiter((r.contact and (r.point != "palm" or r.site == "other_hand")
-                           for r in rows), bool, len(rows))
-    return Touch(table[which], named, chooses)
+    chooses = np.fromiter((r.point != "palm" or r.site == "other_hand" if r.contact
+                           else r.site in FROM_BELOW for r in rows), bool, len(rows))
+    approach = np.array([FROM_BELOW.get(r.site, (0.0, 0.0, 0.0)) for r in rows],
+                        float).reshape(len(rows), 3)
+    return Touch(table[which], named, chooses, approach if approach.any() else None)
 
 
 def hand_point_table(body: BodyModel, side: str, rows: list[Sample]

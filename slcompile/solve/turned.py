@@ -87,13 +87,15 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
         return used, turns
     miss = np.linalg.norm(touch_miss(solved, rows, touch.rows(rows), places[rows],
                                       normals[rows], gap), axis=-1)
+    # a hand sunk into the torso is pushed out of it later, and its touch then misses by as much
+    miss = miss + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
+                                  touch.candidates[rows])
     retry = miss > TURNED_TOUCH_M
     rows = rows[retry]
     if not len(rows):
         return used, turns
     off = matrix_angles(solved.hand[rows], hands[rows])
-    current = miss[retry] + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
-                                            touch.candidates[rows]) + TURN_COST_M * off
+    current = miss[retry] + TURN_COST_M * off
     # each row with each turn that can leave its hand within reading of what is written
     limit = np.maximum(off, MAX_TURN)
     row, turn = np.nonzero(HAND_TURN_ANGLES[None] <= limit[:, None] + TURN_SLACK)
