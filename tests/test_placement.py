@@ -64,3 +64,12 @@ def test_shoulder_star_of_a_hand_below_at_the_face_goes_under_the_chin():
     below."""
     hold = contact_hold("M518x542S18717490x518S30004482x483S20600467x518")
     assert hold.contact.site == "under_chin"
+
+
+def test_ear_star_of_a_hand_below_at_the_face_is_the_lower_cheek_from_below():
+    """HOME: the flat-O written under the face, its star beside the circle at the ear's height:
+    the cheek on that side, touched from below, under the chin."""
+    hold = contact_hold("AS18517S20500S30004M531x546S30004482x482S20500521x495S18517500x519")
+    sites = load_sites()
+    assert hold.contact.site == "r_cheek_below"
+    assert sites["r_cheek_below"].position[1] < sites["r_cheek"].position[1]

@@ -20,7 +20,8 @@ circle, the shoulder line, or (with neither written) neutral signing space.
   either shoulder whose hand is written below the circle at the lower face (WATER, SWEET: the
   star drawn out beside the hand's top); and a contact of a hand
   written below the head circle on the face (nose, cheeks, mouth, chin) touches it from below,
-  under the chin, where the hand is drawn (THANK-YOU, DENY, CUTE).
+  under the chin, where the hand is drawn (THANK-YOU, DENY, CUTE); the ear, for such a hand
+  written at the lower face, is the lower cheek on that side, reached from below (HOME, SKIN).
 * **Touching from the side.** For the plan (not the reading, which keeps the site written), a
   hand written beside the head circle touches a middle face site on its own side, and its own
   side's cheek, from that side (:func:`side_of_touch`: MOTHER, FATHER, CUSTODY).
@@ -195,10 +196,18 @@ OWN_SHOULDER_FRONT = {"right": "r_shoulder_front", "left": "l_shoulder_front"}
 SHOULDERS = frozenset(OWN_SHOULDER.values())
 """Both shoulders: a star of a hand written below the head circle at the lower face that reads
 as either is the hand's touch at the face (:func:`_contact_site`)."""
+EAR_CHEEKS = {"r_ear": "r_cheek_below", "l_ear": "l_cheek_below"}
+"""The ears, and the lower cheek on the same side, reached from below, that a star reading as
+the ear stands for when its hand is written below the head circle at the lower face (its
+written place reads as one of :data:`FACE_FROM_BELOW`): the star is drawn out beside the hand's
+top, at the ear's height, as in HOME, SKIN, TOMORROW, CHEWING, which touch the cheek or jaw
+with the hand drawn under the face (sites.tsv).  On the dev dictionary this reads 17 signs'
+hands as a signer makes them and three (SECRETARY, its pencil behind the ear, written the
+same way) at the lower cheek rather than the ear."""
 FACE_FROM_BELOW = frozenset({"nose", "r_cheek", "l_cheek", "mouth", "chin"})
 """Face sites a hand written below the head circle touches from below (``under_chin``): the
-lower face; not the ears (SECRETARY's pencil behind the ear is written with the hand at the
-circle's bottom edge)."""
+lower face; not the ears, whose stars are read at the lower cheek (:data:`EAR_CHEEKS`), not
+under the chin."""
 
 
 def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
@@ -207,8 +216,10 @@ def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
     the module docstring: read at its hand's written place when the star reads as that hand's
     own shoulder, or as either shoulder when the hand is written below the circle at the lower
     face (:data:`FACE_FROM_BELOW`: the star drawn beside the hand's top, out toward the
-    shoulder line: WATER, SWEET, RIVER; the hand is written at the position of contact); under
-    the chin when that hand is written below the circle and the star reads as a face site.
+    shoulder line: WATER, SWEET, RIVER; the hand is written at the position of contact); at
+    the lower cheek, from below, when that hand is written so and the star reads as the ear
+    (:data:`EAR_CHEEKS`); under the chin when that hand is written below the circle and the
+    star reads as a face site.
     The hand is the nearest hand symbol (ties: the first written)."""
     hand = min(frame.hands, key=lambda h: math.dist(h.centre, star))
     side = "right" if hand.rotation < 8 else "left"  # page sides, as the star is read
@@ -219,6 +230,9 @@ def _contact_site(site: Site, star: tuple[float, float], frame: Frame,
     if site.name == OWN_SHOULDER[side] or (
             below and site.name in SHOULDERS and at_hand.name in FACE_FROM_BELOW):
         site = at_hand
+    if below and site.name in EAR_CHEEKS and at_hand.name in FACE_FROM_BELOW \
+            and EAR_CHEEKS[site.name] in sites:
+        return sites[EAR_CHEEKS[site.name]]
     if site.name in FACE_FROM_BELOW and below and "under_chin" in sites:
         site = sites["under_chin"]
     return site

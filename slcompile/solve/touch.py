@@ -90,7 +90,8 @@ SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
 """``SKIN_DEPTH_M`` per point of ``POINT_NAMES`` (0 for a point on the surface)."""
 
 
-FROM_BELOW = {"under_chin": (0.0, -0.866, 0.5)}
+FROM_BELOW = {"under_chin": (0.0, -0.866, 0.5), "r_cheek_below": (0.0, -0.866, 0.5),
+              "l_cheek_below": (0.0, -0.866, 0.5)}
 """Sites a hand reaches up to from below, and the way it comes from: from below and a little in
 front (30 degrees off straight down), so that the touching point is near the top of the hand
 and the hand hangs below the site (a hand written below the head circle touching the lower
