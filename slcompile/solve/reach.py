@@ -2,7 +2,9 @@
 
 :func:`solve_samples` takes the samples of many signs (:mod:`.samples`) and solves all samples
 of each arm in one batched call (:mod:`.arms`): holds first, each with the elbow and forearm
-it finds best; then the touching samples once more, their wrist target moved by what the
+it finds best (a hold written below the face whose hand the arm turned off what is written
+solved again with its point where the writing puts it, below the chin, for the hand as
+turned); then the touching samples once more, their wrist target moved by what the
 touching point still misses (with the other point, then with the hand turned a little, where
 that still misses); then the samples along strokes, keeping the candidate and pronation of the
 hold they start from so the forearm turns smoothly, and going on from where the hold was
@@ -107,6 +109,13 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         shift[stroke] = np.where((anchors[stroke] >= 0)[:, None],
                                  shift[np.maximum(anchors[stroke], 0)], 0.0)
         targets = targets + shift
+        # a hold written below the face whose hand the arm turned off what is written keeps
+        # its point where the writing puts it (below the chin), with the hand as turned
+        below = _turned_below_face(body, side, site_names, places + shift, held, hands,
+                                   np.flatnonzero(hold), free)
+        targets[hold] = touch_again(body, side, held, targets[hold], hands[hold],
+                                    touch.rows(hold), places[hold] + shift[hold],
+                                    normals[hold], below, 0.0)
         # the touches re-solved where they miss; the torso's push below starts from there,
         # and the strokes from a touch move with it
         targets[hold] = touch_again(body, side, held, targets[hold], hands[hold],
@@ -190,6 +199,21 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         touch_other_hand([k for k in deferred if k[1] == side], side, samples, results,
                           chosen, body)
     return results
+
+
+def _turned_below_face(body: BodyModel, side: str, site_names: list[str | None],
+                       places: np.ndarray, held: ArmRows, hands: np.ndarray,
+                       hold_rows: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """Per solved hold (``held``, rows ``hold_rows``), whether it is a free hold (``free``)
+    at a site at or above the chin placed below it (a hand written below the head circle,
+    :mod:`slcompile.analyse.placement`) whose finger direction the arm turned past
+    ``READ_LIMIT`` of what is written."""
+    chin_y = body.memo(("chin_y",), lambda: float(body.skeleton["chin_bottom"].center[1]))
+    site_y = _per_site([n or "neutral" for n in site_names], body.site)[hold_rows, 1]
+    finger, _ = hand_axes(body.skeleton, side)
+    cos = np.einsum("nij,j,nik,k->n", held.hand, finger, hands[hold_rows], finger)
+    return free & (site_y >= chin_y - 1e-6) & (places[hold_rows, 1] < chin_y) & (
+        cos < np.cos(READ_LIMIT))
 
 
 def _per_site(names: list[str | None], value) -> np.ndarray:
