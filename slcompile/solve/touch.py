@@ -172,9 +172,9 @@ def aim(candidates: np.ndarray, which: np.ndarray, hands: np.ndarray, places: np
 def touch_candidates(body: BodyModel, side: str, rows: list[Sample]) -> Touch:
     """The touching points of ``rows`` (see :class:`Touch`): a touch chooses its point unless
     it is the palm on a body site (a grasp, or a flat hand laid on the body); a hand held at a
-    site reached from below (:data:`FROM_BELOW`) without touching it is placed there by its
-    topmost point too, where the touch before it put the hand, not by its palm (which put the
-    fingers of a hand held up over the chin)."""
+    site reached from below (:data:`FROM_BELOW`) without touching it is placed there by the
+    point a touch from below would choose, where the touch before it put the hand, not by its
+    palm (which put the fingers of a hand held up over the chin)."""
     table, which = hand_point_table(body, side, rows)
     named = np.fromiter((POINT_NAMES.index(r.point) for r in rows), int, len(rows))
     chooses = np.fromiter((r.point != "palm" or r.site == "other_hand" if r.contact

@@ -70,7 +70,9 @@ holds further off already."""
 def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray,
                   hands: np.ndarray, touch: Touch, places: np.ndarray, normals: np.ndarray,
                   contact: np.ndarray, gap: float) -> tuple[np.ndarray, np.ndarray]:
-    """The touches of ``solved`` that still miss by more than ``TURNED_TOUCH_M`` solved again
+    """The touches of ``solved`` that still miss by more than ``TURNED_TOUCH_M`` (counting how
+    far the hand would sink into the torso, which pushes it off its site later: a hand hung
+    below the chin to touch it from below may meet the chest) solved again
     with the hand turned by each of ``HAND_TURNS`` (about the body's axes), keeping the turn
     whose miss, with how far the hand would sink into the torso and ``TURN_COST_M`` per radian
     the hand is off what is written, is least, where that is less than the touch as it is.
