@@ -70,7 +70,9 @@ holds further off already."""
 def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray,
                   hands: np.ndarray, touch: Touch, places: np.ndarray, normals: np.ndarray,
                   contact: np.ndarray, gap: float) -> tuple[np.ndarray, np.ndarray]:
-    """The touches of ``solved`` that still miss by more than ``TURNED_TOUCH_M`` solved again
+    """The touches of ``solved`` that still miss by more than ``TURNED_TOUCH_M`` (counting how
+    far the hand would sink into the torso, which pushes it off its site later: a hand hung
+    below the chin to touch it from below may meet the chest) solved again
     with the hand turned by each of ``HAND_TURNS`` (about the body's axes), keeping the turn
     whose miss, with how far the hand would sink into the torso and ``TURN_COST_M`` per radian
     the hand is off what is written, is least, where that is less than the touch as it is.
@@ -87,13 +89,15 @@ def touch_turned(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
         return used, turns
     miss = np.linalg.norm(touch_miss(solved, rows, touch.rows(rows), places[rows],
                                       normals[rows], gap), axis=-1)
+    # a hand sunk into the torso is pushed out of it later, and its touch then misses by as much
+    miss = miss + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
+                                  touch.candidates[rows])
     retry = miss > TURNED_TOUCH_M
     rows = rows[retry]
     if not len(rows):
         return used, turns
     off = matrix_angles(solved.hand[rows], hands[rows])
-    current = miss[retry] + sunk_into_torso(body, solved.wrist[rows], solved.hand[rows],
-                                            touch.candidates[rows]) + TURN_COST_M * off
+    current = miss[retry] + TURN_COST_M * off
     # each row with each turn that can leave its hand within reading of what is written
     limit = np.maximum(off, MAX_TURN)
     row, turn = np.nonzero(HAND_TURN_ANGLES[None] <= limit[:, None] + TURN_SLACK)
