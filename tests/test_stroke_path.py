@@ -17,7 +17,7 @@ from slcompile.solve.samples import twist_axis
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import (chained_runs, stroke_chain, stroke_hand_point,
+from slcompile.solve.stroke_path import (_off_way, chained_runs, stroke_chain, stroke_hand_point,
                                          unflipped_runs)
 from slcompile.syntax import parse
 
@@ -138,13 +138,10 @@ TURNING_STROKES = {
 }
 
 
-# DIME's twist is the mirrored glyph (S2a408): turned the mirror image's way round (the way it
-# is written, resolve/paths.py), the turn and the travel forward from the temple (touched from
-# the side) are more than the arm follows with its hold's elbow and forearm, and the knuckles
-# sweep back again (a known limit: "What is left" in the README). Strict, so that the day it
-# passes the mark must go.
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True))
-                                  if n == "dime" else n for n in TURNING_STROKES])
+# DIME's twist is the mirrored glyph (S2a408): the turn and the travel forward from the temple
+# are more than the arm follows with its hold's elbow and forearm, so the run falls back to the
+# hand placed by its fingertip, which must still go the arrow's way (stroke_path.steadier_runs)
+@pytest.mark.parametrize("name", list(TURNING_STROKES))
 def test_strokes_that_turn_the_hand_as_they_go_travel_the_way_their_arrows_point(name):
     assert _movement_failures(TURNING_STROKES[name]) == []
 
@@ -219,3 +216,18 @@ def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was(
 
 def _man_body() -> BodyModel:
     return BodyModel(choose_avatar("man").skeleton)
+
+
+def test_a_run_is_off_its_way_by_its_worst_travelling_sample_from_its_first():
+    # two runs of three samples: the first goes down as asked, the second sideways instead of
+    # down; a turn in place (no travel) and samples near the run's start are not measured
+    wanted = np.array([[0, 0, 0], [0, -0.05, 0], [0, -0.10, 0]] * 2, float)
+    went = wanted.copy()
+    went[4:] = [[0.05, -0.01, 0], [0.10, -0.01, 0]]
+    runs = np.array([0, 0, 0, 5, 5, 5])
+    off = _off_way(went, wanted, np.ones(6, bool), runs)
+    assert np.allclose(off[:3], 0.0)
+    assert np.allclose(off[3:], np.degrees(np.arctan2(0.10, 0.01)) / 45.0, atol=1e-6)
+    assert np.allclose(_off_way(went, wanted, np.zeros(6, bool), runs), 0.0)
+    near = wanted * 0.1   # all within 2 cm of the first sample
+    assert np.allclose(_off_way(went * 0.1, near, np.ones(6, bool), runs), 0.0)

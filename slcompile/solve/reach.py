@@ -168,7 +168,8 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         arms = np.zeros((len(rows), 4, 4))
         arms[hold] = held.arm
         steadier_runs(body, side, rows, along, arms, stroke, chained, anchors, plain, hands,
-                      swivel[anchors[followed]], pronation[anchors[followed]])
+                      swivel[anchors[followed]], pronation[anchors[followed]],
+                      pivots[followed], wanted)
         batch = [np.zeros((len(rows), 4, 4)), np.zeros(len(rows), int),
                  np.zeros((len(rows), 3)), np.zeros((len(rows), 3, 3))]
         for part, (at_hold, at_stroke) in enumerate(zip(held.parts(), along.parts())):

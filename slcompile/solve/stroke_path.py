@@ -148,19 +148,26 @@ out: :mod:`.reach`) is placed badly."""
 def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmRows,
                   arms: np.ndarray, stroke: np.ndarray, chained: np.ndarray,
                   anchors: np.ndarray, plain: np.ndarray, hands: np.ndarray,
-                  swivel: np.ndarray, pronation: np.ndarray) -> None:
+                  swivel: np.ndarray, pronation: np.ndarray, pivots: np.ndarray,
+                  wanted: np.ndarray) -> None:
     """Runs of :func:`stroke_chain` that go badly (:func:`_run_badness`: the arm flips over
     between two samples, counted from their hold's pose, ``arms`` (N, 4, 4) at the hold rows,
     or the hand sinks into the torso) solved again for the ``plain`` wrist targets (N, 3: the
     hand placed by its touching point all along), with each row's ``swivel`` and
-    ``pronation`` (per chained row), and kept where that goes better.  Where a stroke turns
-    a hand the arm's limits do not let it turn, carrying the hand's centre may ask the arm to
-    flip over (the flip would slow the whole sign down: no joint turns faster than the timing
-    allows), and near the body it may take the hand into the torso (pushed out again, it
-    flips too)."""
+    ``pronation`` (per chained row), and kept where that goes better, counting against it
+    how far its hand's centre (``pivots``, wrist frame, per chained row) goes off the way
+    it is asked to go (``wanted``, from :func:`stroke_chain`; :func:`_off_way`): placed by its
+    touching point, a hand that turns as it goes swings its centre off the arrow's way
+    (measured on the dev dictionary: 11 strokes go the arrow's way, DIME, INSTRUCTOR and
+    BREASTPLATE among them, for 4 that no longer do).  Where a
+    stroke turns a hand the arm's limits do not let it turn, carrying the hand's centre may
+    ask the arm to flip over (the flip would slow the whole sign down: no joint turns faster
+    than the timing allows), and near the body it may take the hand into the torso (pushed
+    out again, it flips too)."""
     rows = np.flatnonzero(chained)
     if not len(rows):
         return
+    travels = np.array([x.travels for x in samples], bool)
     at = (np.cumsum(stroke) - 1)[rows]   # into along
     table, which = hand_point_table(body, side, [samples[r] for r in rows])
     points = table[which][:, TORSO_COLUMNS]
@@ -173,9 +180,38 @@ def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmR
     again = ArmRows.of(solve_arms(body.skeleton, side, plain[rows[redo]], hands[rows[redo]],
                                   swivel=swivel[redo], pronation=pronation[redo]), side)
     posed[rows[redo]] = again.arm
-    better = _run_badness(body, posed, again.wrist, again.hand, points[redo], rows[redo],
-                          anchors) < bad[redo]
+    off = _off_way(again.wrist + np.einsum("nij,nj->ni", again.hand, pivots[redo]),
+                   wanted[redo], travels[rows[redo]], anchors[rows[redo]])
+    better = np.maximum(_run_badness(body, posed, again.wrist, again.hand, points[redo],
+                                     rows[redo], anchors), off) < bad[redo]
     along.put(at[redo][better], ArmRows(*(getattr(again, f)[better] for f in ARM_ROW_FIELDS)))
+
+
+OFF_WAY_DEGREES = 45.0
+"""A travelling stroke's hand centre that goes further than this off the way it is asked to go
+(from the run's first sample) is read as going another way (a viewer, and the conformance
+judge, read an arrow's direction within 45 degrees)."""
+
+
+OFF_WAY_FROM_M = 0.02
+"""The way is measured only at samples this far along it from the run's first."""
+
+
+def _off_way(centres: np.ndarray, wanted: np.ndarray, travels: np.ndarray,
+             runs: np.ndarray) -> np.ndarray:
+    """Per row (``runs`` (n,) its run's hold, rows of a run together and in time order), the
+    largest angle of any travelling sample of its run between the way its hand's centre went
+    from the run's first sample (``centres`` (n, 3)) and the way it was asked to go
+    (``wanted``), in ``OFF_WAY_DEGREES``."""
+    _, first, run = np.unique(runs, return_index=True, return_inverse=True)
+    went, asked = centres - centres[first[run]], wanted - wanted[first[run]]
+    far = travels & (np.linalg.norm(asked, axis=-1) > OFF_WAY_FROM_M)
+    cos = np.einsum("ni,ni->n", went, asked) / np.maximum(
+        np.linalg.norm(went, axis=-1) * np.linalg.norm(asked, axis=-1), 1e-12)
+    angle = np.where(far, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    worst = np.zeros(len(first))
+    np.maximum.at(worst, run, angle)
+    return worst[run] / OFF_WAY_DEGREES
 
 
 def _run_badness(body: BodyModel, arms: np.ndarray, wrist: np.ndarray, hand: np.ndarray,
