@@ -17,7 +17,7 @@ from slcompile.solve.samples import twist_axis
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import (_off_way, chained_runs, stroke_chain, stroke_hand_point,
+from slcompile.solve.stroke_path import (off_way, chained_runs, stroke_chain, stroke_hand_point,
                                          unflipped_runs)
 from slcompile.syntax import parse
 
@@ -135,6 +135,11 @@ TURNING_STROKES = {
     "not often": ("AS1f540S38404S30126S30e00S20e00S22a04S18051S15d38S20600S26500M544x615"
                   "S30e00482x489S22a04496x566S1f540495x525S20e00496x551S15d38486x587"
                   "S20600522x604S26500526x585S18051498x588S30126482x476"),
+    # POP (soda): knuckles on the other hand's palm, up and down again while the fingers turn
+    # from up to forward; placed by the knuckles the hand's centre swung back and up (135
+    # degrees off the down arrow)
+    "pop": ("MS1ce40472x485S20310471x518S22a00473x466S20310515x520S20500457x507S22a04517x500"
+            "S14c58511x466S20500533x509"),
 }
 
 
@@ -225,9 +230,9 @@ def test_a_run_is_off_its_way_by_its_worst_travelling_sample_from_its_first():
     went = wanted.copy()
     went[4:] = [[0.05, -0.01, 0], [0.10, -0.01, 0]]
     runs = np.array([0, 0, 0, 5, 5, 5])
-    off = _off_way(went, wanted, np.ones(6, bool), runs)
+    off = off_way(went, wanted, np.ones(6, bool), runs)
     assert np.allclose(off[:3], 0.0)
     assert np.allclose(off[3:], np.degrees(np.arctan2(0.10, 0.01)) / 45.0, atol=1e-6)
-    assert np.allclose(_off_way(went, wanted, np.zeros(6, bool), runs), 0.0)
+    assert np.allclose(off_way(went, wanted, np.zeros(6, bool), runs), 0.0)
     near = wanted * 0.1   # all within 2 cm of the first sample
-    assert np.allclose(_off_way(went * 0.1, near, np.ones(6, bool), runs), 0.0)
+    assert np.allclose(off_way(went * 0.1, near, np.ones(6, bool), runs), 0.0)

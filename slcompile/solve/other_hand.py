@@ -1,7 +1,9 @@
 """Touching the other hand: the hands whose touch is the other hand, solved last, when the
 other hand's place is known (:func:`touch_other_hand`: the middle of its palm or the back of
 its knuckles); the holds first, then the strokes with their hold's elbow choice and touching
-point.  The touches themselves are :mod:`.touch`'s and :mod:`.turned`'s.
+point, a stroke that travels carrying the hand's centre from where its hold was solved where
+that goes the arrow's way better (:func:`_carried`).  The touches themselves are
+:mod:`.touch`'s and :mod:`.turned`'s.
 """
 
 from __future__ import annotations
@@ -11,10 +13,11 @@ from dataclasses import replace
 import numpy as np
 
 from slcompile.solve.arm import hand_axes
-from slcompile.solve.arm_rows import ArmRows, sample_orientations, stroke_anchors
+from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import roomier_turns, turns_in_place
+from slcompile.solve.stroke_path import (chained_runs, off_way, roomier_turns, stroke_chain,
+                                         stroke_hand_point, turns_in_place)
 from slcompile.solve.touch import (OTHER_HAND_GAP_M, SKIN_OF_POINT, Touch, stroke_ends,
                                    touch_again, touch_candidates, touch_named)
 from slcompile.solve.turned import touch_turned
@@ -141,13 +144,80 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
     aimed = places[along] + (OTHER_HAND_GAP_M + skin)[:, None] * direction[along] - np.einsum(
         "nij,nj->ni", hands[along], points)
     aimed += np.where(on_hold[:, None], moved[np.maximum(anchor_at, 0)], 0.0)
+    # a stroke that travels carries the hand's centre the arrow's way from where its hold was
+    # solved, as on the body (.stroke_path.stroke_chain)
+    travelling = np.array([rows[n].travels for n in along], bool)
+    carried, chain, wanted, pivots = _carried(body, side, picked, along, hold, anchored,
+                                              touching, hands, places, direction, points,
+                                              skin, travelling, touched)
+    plain = aimed.copy()
+    aimed[carried] = chain
     stroked = ArmRows.of(solve_arms(body.skeleton, side, aimed, hands[along], swivel=swivel,
                                  pronation=pronation), side)
+    if carried.any():
+        # a run keeps its centre carried only where that goes the arrow's way better than
+        # the hand placed by its touching point (where the arm's limits keep it from both)
+        at = np.flatnonzero(carried)
+        flat = ArmRows.of(solve_arms(body.skeleton, side, plain[at], hands[along[at]],
+                                     swivel=swivel[at], pronation=pronation[at]), side)
+        runs, moving = anchored[along[at]], travelling[at]
+        worse = off_way(_centres(stroked, at, pivots), wanted, moving, runs) >= off_way(
+            _centres(flat, np.arange(len(at)), pivots), wanted, moving, runs)
+        stroked.put(at[worse], ArmRows(*(getattr(flat, f)[worse] for f in ARM_ROW_FIELDS)))
+        aimed[at[worse]] = plain[at[worse]]
+        carried[at[worse]] = False
     # a stroke along the other hand's surface stays on it (each keeps its candidate)
-    contact = np.array([rows[n].contact for n in along])
+    contact = np.array([rows[n].contact for n in along]) & ~carried
     touch_again(body, side, stroked, aimed, hands[along], touch, places[along],
                  direction[along], contact, OTHER_HAND_GAP_M)
     _store(results, [picked[n] for n in along], stroked)
+
+
+def _carried(body: BodyModel, side: str, picked: list[tuple[tuple[int, str], int]],
+             along: np.ndarray, hold: np.ndarray, anchored: np.ndarray, touching: np.ndarray,
+             hands: np.ndarray, places: np.ndarray, direction: np.ndarray,
+             points: np.ndarray, skin: np.ndarray, travelling: np.ndarray, touched: ArmRows
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per stroke row (``along``), whether it may be carried by its hand's centre; for those
+    rows, their wrist targets chained from their hold as solved, where their pivots then are
+    and the pivots (wrist frame: the hand's centre, or the touching point for a turn in place)
+    (:func:`.stroke_path.stroke_chain`): whole runs of samples that follow their hold on the
+    other hand directly, with at least one that travels (``travelling``).  Placed by its
+    touching point, a stroke that turns the hand as it goes swings its centre about that
+    point (TWO O'CLOCK: the index tip on the back of the hand goes up 6 cm while the hand
+    turns from fingers down to fingers up, and the knuckles went 22 cm down)."""
+    count = len(picked)
+    stroke = np.zeros(count, bool)
+    stroke[along] = True
+    follows = np.array([n > 0 and picked[n - 1][0] == picked[n][0]
+                        and picked[n - 1][1] == picked[n][1] - 1 for n in range(count)], bool)
+    chained = chained_runs(anchored, stroke, follows)
+    moving = np.zeros(count, bool)
+    moving[along] = travelling
+    runs = np.zeros(count, bool)
+    np.logical_or.at(runs, np.maximum(anchored, 0), chained & moving)
+    chained &= runs[np.maximum(anchored, 0)]
+    carried = chained[along]
+    if not carried.any():
+        return carried, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+    # where each row's touching point is asked to be, and the point a stroke row pivots about
+    touch_places = np.zeros((count, 3))
+    touch_places[hold] = places[hold] + (OTHER_HAND_GAP_M + SKIN_OF_POINT[touching])[:, None] \
+        * direction[hold]
+    touch_places[along] = places[along] + (OTHER_HAND_GAP_M + skin)[:, None] * direction[along]
+    pivots = np.zeros((count, 3))
+    pivots[along] = np.where(travelling[:, None], stroke_hand_point(body, side), points)
+    reached_wrist, reached_hand = np.zeros((count, 3)), np.zeros((count, 3, 3))
+    reached_wrist[hold], reached_hand[hold] = touched.wrist, touched.hand
+    _, targets, wanted = stroke_chain(hands, touch_places, pivots, moving, anchored, chained,
+                                      reached_wrist, reached_hand)
+    return carried, targets, wanted, pivots[along][carried]
+
+
+def _centres(solved: ArmRows, rows: np.ndarray, pivots: np.ndarray) -> np.ndarray:
+    """Where the pivots (wrist frame, one per row of ``rows``) of rows ``rows`` of ``solved``
+    are."""
+    return solved.wrist[rows] + np.einsum("nij,nj->ni", solved.hand[rows], pivots)
 
 
 def _store(results, where: list[tuple[tuple[int, str], int]], solved: ArmRows) -> None:

@@ -156,7 +156,7 @@ def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmR
     hand placed by its touching point all along), with each row's ``swivel`` and
     ``pronation`` (per chained row), and kept where that goes better, counting against it
     how far its hand's centre (``pivots``, wrist frame, per chained row) goes off the way
-    it is asked to go (``wanted``, from :func:`stroke_chain`; :func:`_off_way`): placed by its
+    it is asked to go (``wanted``, from :func:`stroke_chain`; :func:`off_way`): placed by its
     touching point, a hand that turns as it goes swings its centre off the arrow's way
     (measured on the dev dictionary: 11 strokes go the arrow's way, DIME, INSTRUCTOR and
     BREASTPLATE among them, for 4 that no longer do).  Where a
@@ -180,7 +180,7 @@ def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmR
     again = ArmRows.of(solve_arms(body.skeleton, side, plain[rows[redo]], hands[rows[redo]],
                                   swivel=swivel[redo], pronation=pronation[redo]), side)
     posed[rows[redo]] = again.arm
-    off = _off_way(again.wrist + np.einsum("nij,nj->ni", again.hand, pivots[redo]),
+    off = off_way(again.wrist + np.einsum("nij,nj->ni", again.hand, pivots[redo]),
                    wanted[redo], travels[rows[redo]], anchors[rows[redo]])
     better = np.maximum(_run_badness(body, posed, again.wrist, again.hand, points[redo],
                                      rows[redo], anchors), off) < bad[redo]
@@ -197,7 +197,7 @@ OFF_WAY_FROM_M = 0.02
 """The way is measured only at samples this far along it from the run's first."""
 
 
-def _off_way(centres: np.ndarray, wanted: np.ndarray, travels: np.ndarray,
+def off_way(centres: np.ndarray, wanted: np.ndarray, travels: np.ndarray,
              runs: np.ndarray) -> np.ndarray:
     """Per row (``runs`` (n,) its run's hold, rows of a run together and in time order), the
     largest angle of any travelling sample of its run between the way its hand's centre went
