@@ -16,10 +16,12 @@ from slcompile.solve.arm import hand_axes
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations, stroke_anchors
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import (chained_runs, off_way, roomier_turns, stroke_chain,
-                                         stroke_hand_point, turns_in_place)
+from slcompile.solve.stroke_path import (SINK_M, chained_runs, follow_again, off_way,
+                                         roomier_turns, stroke_chain, stroke_hand_point,
+                                         turns_in_place)
 from slcompile.solve.touch import (OTHER_HAND_GAP_M, SKIN_OF_POINT, Touch, stroke_ends,
-                                   touch_again, touch_candidates, touch_named)
+                                   sunk_into_torso, touch_again, touch_candidates,
+                                   touch_named)
 from slcompile.solve.turned import touch_turned
 
 
@@ -155,14 +157,19 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
     stroked = ArmRows.of(solve_arms(body.skeleton, side, aimed, hands[along], swivel=swivel,
                                  pronation=pronation), side)
     if carried.any():
-        # a run keeps its centre carried only where that goes the arrow's way better than
-        # the hand placed by its touching point (where the arm's limits keep it from both)
+        # the samples the arm's limits keep off the way solved again with the wrist moved by
+        # the miss (as on the body); a run keeps its centre carried only where that goes the
+        # arrow's way, and out of the torso, better than the hand placed by its touching point
         at = np.flatnonzero(carried)
+        follow_again(body, side, stroked, at, aimed[at], hands[along[at]], pivots, wanted,
+                     swivel[at], pronation[at])
         flat = ArmRows.of(solve_arms(body.skeleton, side, plain[at], hands[along[at]],
                                      swivel=swivel[at], pronation=pronation[at]), side)
         runs, moving = anchored[along[at]], travelling[at]
-        worse = off_way(_centres(stroked, at, pivots), wanted, moving, runs) >= off_way(
-            _centres(flat, np.arange(len(at)), pivots), wanted, moving, runs)
+        worse = _run_badness(body, stroked, at, touch.candidates[at], pivots, wanted, moving,
+                             runs) >= _run_badness(body, flat, np.arange(len(at)),
+                                                   touch.candidates[at], pivots, wanted,
+                                                   moving, runs)
         stroked.put(at[worse], ArmRows(*(getattr(flat, f)[worse] for f in ARM_ROW_FIELDS)))
         aimed[at[worse]] = plain[at[worse]]
         carried[at[worse]] = False
@@ -212,6 +219,21 @@ def _carried(body: BodyModel, side: str, picked: list[tuple[tuple[int, str], int
     _, targets, wanted = stroke_chain(hands, touch_places, pivots, moving, anchored, chained,
                                       reached_wrist, reached_hand)
     return carried, targets, wanted, pivots[along][carried]
+
+
+def _run_badness(body: BodyModel, solved: ArmRows, rows: np.ndarray, candidates: np.ndarray,
+                 pivots: np.ndarray, wanted: np.ndarray, moving: np.ndarray, runs: np.ndarray
+                 ) -> np.ndarray:
+    """Per row of ``rows`` of ``solved`` (whole runs, ``runs`` their holds), how badly its run
+    goes: how far its hand's centre goes off its way (:func:`.stroke_path.off_way`), or how
+    deep its hand sinks into the torso in ``SINK_M`` (the torso's push comes before the other
+    hand's touches are solved: none pushes these out), whichever is worse."""
+    sink = sunk_into_torso(body, solved.wrist[rows], solved.hand[rows], candidates) / SINK_M
+    _, run = np.unique(runs, return_inverse=True)
+    deepest = np.zeros(run.max() + 1)
+    np.maximum.at(deepest, run, sink)
+    return np.maximum(off_way(_centres(solved, rows, pivots), wanted, moving, runs),
+                      deepest[run])
 
 
 def _centres(solved: ArmRows, rows: np.ndarray, pivots: np.ndarray) -> np.ndarray:
