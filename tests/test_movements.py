@@ -143,6 +143,26 @@ def test_a_new_touch_on_the_other_hand_is_placed_where_it_is_written():
     assert [s.offset[0] for s in right[-2:]] == [pytest.approx(0.0, abs=1e-9)] * 2
 
 
+def test_the_other_hands_travel_is_taken_as_it_is_sampled_not_as_its_keys_say():
+    # TO BOAST: the left hand's keys stay where the hands met while its strokes go out 8.5 cm
+    # and out again (each from that key); the right hand, on it, goes its own way: out with
+    # the left's first stroke (the left's travel taken off: 8.5 cm), then on with the left's
+    # second (the left ends where it ended the first: nothing taken off)
+    right_touch = _key(site="other_hand", point="knuckles", contact="touch")
+    left = _key(site="neutral")
+    right_out = _key(site="other_hand", offset=(0.085, 0.0, 0.0))
+    right_on = _key(site="other_hand", offset=(0.17, 0.0, 0.0))
+    plan = _plan(
+        Phase("hold", (("right", HandPhase(right_touch)), ("left", HandPhase(left)))),
+        Phase("move", (("right", HandPhase(right_out, _line((0.085, 0, 0)))),
+                       ("left", HandPhase(left, _line((-0.085, 0, 0)))))),
+        Phase("move", (("right", HandPhase(right_on, _line((0.085, 0, 0)))),
+                       ("left", HandPhase(left, _line((-0.085, 0, 0)))))))
+    right = plan_samples(plan, "right")
+    ends = [s.offset[0] for s in right if s.fraction == 1.0]
+    assert ends == [pytest.approx(0.0), pytest.approx(0.17), pytest.approx(0.255)]
+
+
 # --- shakes --------------------------------------------------------------------------------
 
 def test_a_shake_is_sampled_on_its_extremes_at_a_steady_pace():

@@ -143,32 +143,54 @@ def _other_hand_drifts(plan: Plan, side: str) -> list[tuple[float, float, float]
     found: list[tuple[float, float, float]] = []
     before: HandKey | None = None   # this hand's key at the end of the previous phase
     other_before: HandKey | None = None
+    other_end: tuple[str, np.ndarray] | None = None   # where the other hand's last sample is
     for phase in plan.phases:
         hand, moved = phase.hand(side), phase.hand(other)
         drift = total
+        end = None if moved is None else _sampled_end(other_before, moved)
         if hand is not None:
             site = (before or hand.key).site if hand.stroke is not None else hand.key.site
             if site != "other_hand" or (hand.stroke is None and hand.key.contact is not None):
                 total = drift = np.zeros(3)   # placed anew: a touch is placed where it is
             elif hand.stroke is not None and moved is not None and moved.stroke is not None:
-                total = drift = total + _travel(other_before, moved)
+                assert end is not None
+                total = drift = total + _travel(other_end, end, moved.stroke)
             if hand.key.contact is not None:
                 total = np.zeros(3)
             before = hand.key
         if moved is not None:
-            other_before = moved.key
+            other_before, other_end = moved.key, end
         found.append(tuple(float(x) for x in drift))
     return found
 
 
-def _travel(before: HandKey | None, hand: HandPhase) -> np.ndarray:
-    """Where a stroke takes its hand, in space: the change of its key, or the stroke's own end
-    when the key moves to another site."""
-    if before is not None and before.site == hand.key.site != "other_hand":
-        return np.subtract(hand.key.offset, before.offset)
-    assert hand.stroke is not None
-    end = np.asarray(hand.stroke.path[-1], float)
-    return end if hand.stroke.closed or hand.stroke.repetition % 2 else np.zeros(3)
+def _sampled_end(before: HandKey | None, hand: HandPhase) -> tuple[str, np.ndarray]:
+    """Where a hand's last sample of a phase is (site, offset): its key for a hold, the end of
+    its stroke from where the stroke starts (:func:`plan_samples`) for a stroke."""
+    if hand.stroke is None:
+        return hand.key.site, np.asarray(hand.key.offset, float)
+    start = before or hand.key
+    return start.site, np.asarray(start.offset, float) + _stroke_end(hand.stroke)
+
+
+def _travel(before: tuple[str, np.ndarray] | None, end: tuple[str, np.ndarray],
+            stroke: Stroke) -> np.ndarray:
+    """How far a hand's stroke moves it in space, as it is sampled: from its last sample of
+    the phase before (``before``) to its last of this one (``end``), both (site, offset), or
+    the stroke's own end where the two are not on one site.  The sampled end, not the change
+    of the hand's key: a stroke starts from the key before it, and a key that does not count
+    the stroke's travel (hands that keep meeting at one place as they move apart again and
+    again, TO BOAST) brings the hand back before its next stroke."""
+    if before is not None and before[0] == end[0] != "other_hand":
+        return end[1] - before[1]
+    return _stroke_end(stroke)
+
+
+def _stroke_end(stroke: Stroke) -> np.ndarray:
+    """Where a stroke's last sample is from where it starts (an even count of back-and-forth
+    passes ends where it began)."""
+    end = np.asarray(stroke.path[-1], float)
+    return end if stroke.closed or stroke.repetition % 2 else np.zeros(3)
 
 
 def _shifted(key: HandKey, drift: tuple[float, float, float]) -> HandKey:
