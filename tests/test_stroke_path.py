@@ -135,11 +135,15 @@ TURNING_STROKES = {
     "not often": ("AS1f540S38404S30126S30e00S20e00S22a04S18051S15d38S20600S26500M544x615"
                   "S30e00482x489S22a04496x566S1f540495x525S20e00496x551S15d38486x587"
                   "S20600522x604S26500526x585S18051498x588S30126482x476"),
+    # EARLY: a fingertip brushes the chest, then forward while the fingers turn to the side;
+    # the hold's forearm, turned the long way round, flipped the hand at the last sample and
+    # its centre went 19 cm up
+    "early": "M526x533S15a56475x487S1c550496x505S20e00486x503S26500484x467",
     # POP (soda): knuckles on the other hand's palm, up and down again while the fingers turn
     # from up to forward; placed by the knuckles the hand's centre swung back and up (135
     # degrees off the down arrow)
-    "pop": ("MS1ce40472x485S20310471x518S22a00473x466S20310515x520S20500457x507S22a04517x500"
-            "S14c58511x466S20500533x509"),
+    "pop": ("M543x535S1ce40472x485S20310471x518S22a00473x466S20310515x520S20500457x507"
+            "S22a04517x500S14c58511x466S20500533x509"),
 }
 
 

@@ -250,7 +250,12 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     Where a stroke asks the hand to turn further than the wrist and forearm go (a palm turned
     over as the hand curves down), the arm's solution past its limits flips the hand around
     and swings its centre 15-20 cm off the arrow's way (measured); a hand that stops turning
-    where its limits stop it keeps the path, and the hold after turns it the rest."""
+    where its limits stop it keeps the path, and the hold after turns it the rest.  Where the
+    hold's elbow and forearm cannot keep the hand so (its forearm turned the long way round,
+    say: EARLY's fingertip brushing the chest and going forward, the hand turned 135 degrees
+    from the one kept), the elbow and forearm are chosen afresh for those samples (measured
+    on the dev dictionary: 28 more strokes go the arrow's way, 8 more signs keep the timing,
+    3 more hands sink into the torso)."""
     if not len(rows):
         return
     first = followed - 1 == anchors[followed]
@@ -278,6 +283,12 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
                                   swivel=swivel[at], pronation=pronation[at]), side)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
+    loose = np.flatnonzero(~steady)   # the hold's candidate cannot keep the hand
+    if len(loose):
+        free = ArmRows.of(solve_arms(body.skeleton, side, wanted[at[loose]] - np.einsum(
+            "nij,nj->ni", hand[loose], pivots[at[loose]]), hand[loose]), side)
+        ok = np.degrees(matrix_angles(free.hand, hand[loose])) <= STROKE_FLIP_DEGREES
+        solved.put(rows[at[loose[ok]]], ArmRows(*(getattr(free, f)[ok] for f in ARM_ROW_FIELDS)))
 
 
 TURN_ROOM = 0.5
