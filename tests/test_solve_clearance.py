@@ -30,10 +30,9 @@ AFRICAN = "AS1f710S2e300S2f900S33200M527x558S33200482x482S2f900495x524S2e300488x
 """A way between two of its poses goes through the chest (dev dictionary; JOY, here before, no
 longer needs a via since its first hold moves a little so that its palm reads as written)."""
 TOO_FAST = {  # a stroke's Euler-angle way turned the shoulder at 2,600 and 4,500 degrees/s;
-    # not slowed, the shoulder of BACK turns at 2,600 and that of ISSUES (dev dictionary) at
-    # 1,900 degrees/s (DAYDREAM, here before, now touches with its hand turned and no longer
-    # turns that fast)
-    "back": "M538x545S36d00479x521S1f510521x496S26604522x515S30006481x482",
+    # not slowed, the shoulder of ISSUES (dev dictionary) turns at 1,900 degrees/s (DAYDREAM
+    # and BACK, here before, no longer turn that fast: DAYDREAM touches with its hand turned,
+    # BACK's flipped stroke chooses its elbow afresh, stroke_path.unflipped_runs)
     "issues": "AS11010S11018S26726S2df06S2df1eS2fb00S2df06S2df1eS2fb00S2df06S2df1eS2fb00"
               "M577x533S11010455x506S11018424x506S26726496x510S2fb00547x467S2fb00495x468"
               "S2fb00440x468S2df06450x477S2df06557x477S2df06504x478S2df1e423x476S2df1e477x477"
