@@ -144,6 +144,11 @@ TURNING_STROKES = {
     # degrees off the down arrow)
     "pop": ("M543x535S1ce40472x485S20310471x518S22a00473x466S20310515x520S20500457x507"
             "S22a04517x500S14c58511x466S20500533x509"),
+    # EIGHT O'CLOCK: the index tip on the back of the other hand (the watch), up while the
+    # fingers turn from down to up; carried by its centre, the arm flipped the hand over
+    # partway and its centre went forward instead (111 degrees off)
+    "eight o'clock": ("AS10013S15a1aS20500S22a00S1bb20S27106M533x546S10013479x511S15a1a481x534"
+                      "S20500467x531S22a00493x491S27106518x454S1bb20491x459"),
 }
 
 

@@ -18,7 +18,7 @@ from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.stroke_path import (SINK_M, chained_runs, follow_again, off_way,
                                          roomier_turns, stroke_chain, stroke_hand_point,
-                                         turns_in_place)
+                                         turns_in_place, unflipped_runs)
 from slcompile.solve.touch import (OTHER_HAND_GAP_M, SKIN_OF_POINT, Touch, stroke_ends,
                                    sunk_into_torso, touch_again, touch_candidates,
                                    touch_named)
@@ -158,11 +158,18 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
                                  pronation=pronation), side)
     if carried.any():
         # the samples the arm's limits keep off the way solved again with the wrist moved by
-        # the miss (as on the body); a run keeps its centre carried only where that goes the
-        # arrow's way, and out of the torso, better than the hand placed by its touching point
+        # the miss, and those it flips over with the hand kept as it was (as on the body); a
+        # run keeps its centre carried only where that goes the arrow's way, and out of the
+        # torso, better than the hand placed by its touching point
         at = np.flatnonzero(carried)
         follow_again(body, side, stroked, at, aimed[at], hands[along[at]], pivots, wanted,
                      swivel[at], pronation[at])
+        reached_hand = np.zeros((len(rows), 3, 3))
+        reached_hand[hold] = touched.hand
+        moving_rows = np.zeros(len(rows), bool)
+        moving_rows[along] = travelling
+        unflipped_runs(body, side, stroked, at, along[at], anchored, reached_hand, moving_rows,
+                       pivots, wanted, swivel[at], pronation[at])
         flat = ArmRows.of(solve_arms(body.skeleton, side, plain[at], hands[along[at]],
                                      swivel=swivel[at], pronation=pronation[at]), side)
         runs, moving = anchored[along[at]], travelling[at]
