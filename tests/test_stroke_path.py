@@ -17,7 +17,7 @@ from slcompile.solve.samples import twist_axis
 from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.stroke_path import (chained_runs, stroke_chain, stroke_hand_point,
+from slcompile.solve.stroke_path import (off_way, chained_runs, stroke_chain, stroke_hand_point,
                                          unflipped_runs)
 from slcompile.syntax import parse
 
@@ -135,16 +135,27 @@ TURNING_STROKES = {
     "not often": ("AS1f540S38404S30126S30e00S20e00S22a04S18051S15d38S20600S26500M544x615"
                   "S30e00482x489S22a04496x566S1f540495x525S20e00496x551S15d38486x587"
                   "S20600522x604S26500526x585S18051498x588S30126482x476"),
+    # EARLY: a fingertip brushes the chest, then forward while the fingers turn to the side;
+    # the hold's forearm, turned the long way round, flipped the hand at the last sample and
+    # its centre went 19 cm up
+    "early": "M526x533S15a56475x487S1c550496x505S20e00486x503S26500484x467",
+    # POP (soda): knuckles on the other hand's palm, up and down again while the fingers turn
+    # from up to forward; placed by the knuckles the hand's centre swung back and up (135
+    # degrees off the down arrow)
+    "pop": ("M543x535S1ce40472x485S20310471x518S22a00473x466S20310515x520S20500457x507"
+            "S22a04517x500S14c58511x466S20500533x509"),
+    # EIGHT O'CLOCK: the index tip on the back of the other hand (the watch), up while the
+    # fingers turn from down to up; carried by its centre, the arm flipped the hand over
+    # partway and its centre went forward instead (111 degrees off)
+    "eight o'clock": ("AS10013S15a1aS20500S22a00S1bb20S27106M533x546S10013479x511S15a1a481x534"
+                      "S20500467x531S22a00493x491S27106518x454S1bb20491x459"),
 }
 
 
-# DIME's twist is the mirrored glyph (S2a408): turned the mirror image's way round (the way it
-# is written, resolve/paths.py), the turn and the travel forward from the temple (touched from
-# the side) are more than the arm follows with its hold's elbow and forearm, and the knuckles
-# sweep back again (a known limit: "What is left" in the README). Strict, so that the day it
-# passes the mark must go.
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True))
-                                  if n == "dime" else n for n in TURNING_STROKES])
+# DIME's twist is the mirrored glyph (S2a408): the turn and the travel forward from the temple
+# are more than the arm follows with its hold's elbow and forearm, so the run falls back to the
+# hand placed by its fingertip, which must still go the arrow's way (stroke_path.steadier_runs)
+@pytest.mark.parametrize("name", list(TURNING_STROKES))
 def test_strokes_that_turn_the_hand_as_they_go_travel_the_way_their_arrows_point(name):
     assert _movement_failures(TURNING_STROKES[name]) == []
 
@@ -219,3 +230,18 @@ def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was(
 
 def _man_body() -> BodyModel:
     return BodyModel(choose_avatar("man").skeleton)
+
+
+def test_a_run_is_off_its_way_by_its_worst_travelling_sample_from_its_first():
+    # two runs of three samples: the first goes down as asked, the second sideways instead of
+    # down; a turn in place (no travel) and samples near the run's start are not measured
+    wanted = np.array([[0, 0, 0], [0, -0.05, 0], [0, -0.10, 0]] * 2, float)
+    went = wanted.copy()
+    went[4:] = [[0.05, -0.01, 0], [0.10, -0.01, 0]]
+    runs = np.array([0, 0, 0, 5, 5, 5])
+    off = off_way(went, wanted, np.ones(6, bool), runs)
+    assert np.allclose(off[:3], 0.0)
+    assert np.allclose(off[3:], np.degrees(np.arctan2(0.10, 0.01)) / 45.0, atol=1e-6)
+    assert np.allclose(off_way(went, wanted, np.zeros(6, bool), runs), 0.0)
+    near = wanted * 0.1   # all within 2 cm of the first sample
+    assert np.allclose(off_way(went * 0.1, near, np.ones(6, bool), runs), 0.0)
