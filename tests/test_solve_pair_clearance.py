@@ -18,9 +18,9 @@ from slcompile.solve.quaternions import matrix_angles
 from slcompile.solve.samples import plan_samples
 from slcompile.syntax import parse
 
-SINKING = "AS1f540S1f548S26604S20500M517x537S1f540502x463S1f548482x463S26604500x507S20500495x491"
-"""Dev dictionary: the right hand's knuckles rub the left palm, which faces the chest; placed
-on it, they sank up to 6 cm into the chest."""
+SINKING = "AS15d40S15a3aS21100S26504M519x528S26504498x513S21100481x480S15a3a492x495S15d40499x472"
+"""Dev dictionary, SOME: the right hand's edge rubs the left palm, held up flat close in front of
+the chest, and moves toward the signer along it; placed on it, the hand went into the chest."""
 
 
 def solved(fsw: str, body):

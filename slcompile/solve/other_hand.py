@@ -234,7 +234,8 @@ def _run_badness(body: BodyModel, solved: ArmRows, rows: np.ndarray, candidates:
     """Per row of ``rows`` of ``solved`` (whole runs, ``runs`` their holds), how badly its run
     goes: how far its hand's centre goes off its way (:func:`.stroke_path.off_way`), or how
     deep its hand sinks into the torso in ``SINK_M`` (the torso's push comes before the other
-    hand's touches are solved: none pushes these out), whichever is worse."""
+    hand's touches are solved; after them only a whole sign moves out, and only where it can:
+    :mod:`.pair_clearance`), whichever is worse."""
     sink = sunk_into_torso(body, solved.wrist[rows], solved.hand[rows], candidates) / SINK_M
     _, run = np.unique(runs, return_inverse=True)
     deepest = np.zeros(run.max() + 1)
