@@ -4,9 +4,9 @@ measured on the written glTF), print each rule's pass rate and hold it to its fl
 
 The floors are what the compiler reaches today, a little below, so that no change makes it
 worse unnoticed; the issue's target is 95% on every rule, and the floors hold it where the
-rate has room.  Of the common signs, HOME and EAT are written with the hand below the face and
-touch it (the cheek, the mouth): the location rule wants the hand below the chin, so location
-is 9 of 11 there.  The rates are printed in the terminal summary.
+rate has room.  Of the common signs, EAT's fingers are written to the side at the mouth, which
+the arm reaches only with the wrist far forward (a different place to a signer), so fingers are
+41 of 42 there.  The rates are printed in the terminal summary.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ from slcompile.conformance import format_report, judge
 from slcompile.pipeline import CompileOptions
 from slcompile.syntax import parse
 
-DICTIONARY_FLOORS = {"palm": 0.965, "fingers": 0.95, "handshape": 0.995, "location": 0.95,
-                     "movement": 0.95, "contact": 0.955, "face": 0.975, "plausibility": 0.98,
+DICTIONARY_FLOORS = {"palm": 0.965, "fingers": 0.95, "handshape": 0.995, "location": 0.955,
+                     "movement": 0.96, "contact": 0.955, "face": 0.975, "plausibility": 0.99,
                      "timing": 0.97}
-COMMON_FLOORS = {"palm": 0.95, "fingers": 0.95, "handshape": 1.0, "location": 0.8,
+COMMON_FLOORS = {"palm": 0.95, "fingers": 0.95, "handshape": 1.0, "location": 1.0,
                  "movement": 1.0, "contact": 1.0, "face": 1.0, "plausibility": 1.0,
                  "timing": 1.0}
 
