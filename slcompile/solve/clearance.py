@@ -38,12 +38,15 @@ this angle (up to ``TRANSITION_SAMPLES``): a step where the arm swings round can
 through the chest and out again between two fractions (a midpoint alone missed 11 cm)."""
 TRANSITION_STEP_RADIANS = np.radians(6.0)
 MOST_SAMPLES = 31
-"""A transition is followed at a fraction per this much of its largest joint turn (up to
-``MOST_SAMPLES``): a hand can graze a corner of the chest for a tenth of the way (seven
-fractions missed 2.5 cm between two signs of a text)."""
+"""A transition near the torso is followed at a fraction per this much of its largest joint
+turn (up to ``MOST_SAMPLES``): a hand can graze a corner of the chest for a tenth of the way
+(seven fractions missed 2.5 cm between two signs of a text)."""
 DEEPER_THAN_KEY_M = 0.01
 """The way from or to a key inside the torso gets a via where it goes this much deeper than
 that key."""
+REFINE_NEAR_M = 0.1
+"""A transition is followed finely only where one of its first samples has the hand this near
+the torso (a hand that grazes the chest between two samples is near it at both)."""
 RESHAPE_NEAR_M = 0.05
 """A hand changing shape along a way is posed only where straight lines between its keys'
 points pass this near the torso (a finger's arc strays from them by a few centimetres)."""
@@ -252,6 +255,39 @@ class TorsoClearance:
 
     # --- the check --------------------------------------------------------------------------
 
+    def _followed(self, arm: _Arm, keys: np.ndarray, intervals: np.ndarray,
+                  counts: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The ways of ``intervals`` (from key i to i + 1) followed at ``counts`` fractions
+        each, evenly spread: per sample its interval, fraction, how far its hand must move to
+        get out of the torso (0 where it need not) and which way, its wrist and hand frame,
+        and whether the hand passes within ``REFINE_NEAR_M`` of the torso.  Samples whose wrist
+        is too far for any point to be inside, or between two keys inside (the reaching's to
+        fix: a via cannot help them), are left out; the way from or to one key inside (a touch
+        on the chest, say) counts only where it goes ``DEEPER_THAN_KEY_M`` deeper."""
+        arm_keys = keys[:, arm.columns]
+        pair = np.repeat(intervals, counts)
+        step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
+        fraction = (step + 1) / (np.repeat(counts, counts) + 1)
+        wrist, hand = self._wrist_frames(arm, self._arm_along(arm, keys, pair, fraction))
+        near = self._near(wrist, arm.reach)
+        pair, fraction, wrist, hand = pair[near], fraction[near], wrist[near], hand[near]
+        met = np.unique(np.concatenate([pair, pair + 1]))
+        offsets = np.zeros((len(keys), len(arm.hand_parents) + 2, 3))
+        if len(met):
+            offsets[met] = self._hand_points(arm, keys[met])
+        key_wrist, key_hand = self._wrist_frames(arm, arm_keys[met])
+        key_push = np.zeros(len(keys))
+        key_push[met] = self._pushes(key_wrist[:, None] + offsets[met] @ np.transpose(
+            key_hand, (0, 2, 1)))[0]
+        clear = (key_push[pair] == 0) | (key_push[pair + 1] == 0)
+        pair, fraction, wrist, hand = pair[clear], fraction[clear], wrist[clear], hand[clear]
+        local = self._hand_along(arm, keys, offsets, pair, fraction, wrist, hand)
+        points = wrist[:, None] + local @ np.transpose(hand, (0, 2, 1))
+        push, normal = self._pushes(points)
+        ends = np.maximum(key_push[pair], key_push[pair + 1])
+        push = np.where(push > np.where(ends > 0, ends + DEEPER_THAN_KEY_M, 0.0), push, 0.0)
+        return pair, fraction, push, normal, wrist, hand, self._within(points, REFINE_NEAR_M)
+
     def vias(self, keys: np.ndarray, checked: np.ndarray, eased: np.ndarray,
              between: PoseInterpolator) -> list[Via]:
         """A via pose for every interval marked in ``checked`` (K - 1,) whose path takes a
@@ -259,8 +295,9 @@ class TorsoClearance:
         help it): at the path's deepest sample, with the arm of the hand inside re-solved for
         its wrist moved out of the torso (the hand's orientation kept), the rest of the pose
         interpolated.  Transitions (``eased``) are followed at ``TRANSITION_SAMPLES``
-        fractions of the way or one a ``TRANSITION_STEP_RADIANS`` of their largest joint
-        turn, the steps of a stroke at ``STROKE_SAMPLES`` or one a ``STROKE_STEP_RADIANS``."""
+        fractions of the way, and again at one a ``TRANSITION_STEP_RADIANS`` of their largest
+        joint turn where that is more and they pass near the torso; the steps of a stroke at
+        ``STROKE_SAMPLES`` or one a ``STROKE_STEP_RADIANS`` (:meth:`_followed`)."""
         if not self._arms or len(keys) < 2:
             return []
         found: dict[int, tuple[float, float, str, np.ndarray, np.ndarray]] = {}
@@ -271,37 +308,22 @@ class TorsoClearance:
             if not len(intervals):
                 continue
             turn = angles_between(arm_keys[intervals], arm_keys[intervals + 1]).max(axis=1)
-            counts = np.where(
-                eased[intervals],
-                np.clip(np.ceil(turn / TRANSITION_STEP_RADIANS).astype(int),
-                        TRANSITION_SAMPLES, MOST_SAMPLES),
-                np.clip(np.ceil(turn / STROKE_STEP_RADIANS).astype(int),
-                        STROKE_SAMPLES, TRANSITION_SAMPLES))
-            pair = np.repeat(intervals, counts)
-            step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
-            fraction = (step + 1) / (np.repeat(counts, counts) + 1)
-            wrist, hand = self._wrist_frames(arm, self._arm_along(arm, keys, pair, fraction))
-            # only where the wrist is within the hand's reach of the torso can a point be in
-            near = self._near(wrist, arm.reach)
-            if not near.any():
-                continue
-            pair, fraction, wrist, hand = pair[near], fraction[near], wrist[near], hand[near]
-            # the hand's points of the keys met, and how deep those keys are (two keys
-            # inside are the reaching's to fix: a via cannot help them; the way from or to
-            # one key inside, a touch on the chest say, is followed for going deeper)
-            met = np.unique(np.concatenate([pair, pair + 1]))
-            offsets = np.zeros((len(keys), len(arm.hand_parents) + 2, 3))
-            offsets[met] = self._hand_points(arm, keys[met])
-            key_wrist, key_hand = self._wrist_frames(arm, arm_keys[met])
-            key_push = np.zeros(len(keys))
-            key_push[met] = self._pushes(key_wrist[:, None] + offsets[met] @ np.transpose(
-                key_hand, (0, 2, 1)))[0]
-            clear = (key_push[pair] == 0) | (key_push[pair + 1] == 0)
-            pair, fraction, wrist, hand = pair[clear], fraction[clear], wrist[clear], hand[clear]
-            local = self._hand_along(arm, keys, offsets, pair, fraction, wrist, hand)
-            push, normal = self._pushes(wrist[:, None] + local @ np.transpose(hand, (0, 2, 1)))
-            ends = np.maximum(key_push[pair], key_push[pair + 1])
-            push = np.where(push > np.where(ends > 0, ends + DEEPER_THAN_KEY_M, 0.0), push, 0.0)
+            strokes = np.clip(np.ceil(turn / STROKE_STEP_RADIANS).astype(int), STROKE_SAMPLES,
+                              TRANSITION_SAMPLES)
+            fine = np.clip(np.ceil(turn / TRANSITION_STEP_RADIANS).astype(int),
+                           TRANSITION_SAMPLES, MOST_SAMPLES)
+            parts = [self._followed(arm, keys, intervals,
+                                    np.where(eased[intervals], TRANSITION_SAMPLES, strokes))]
+            # a transition that turns far and passes near the torso followed more finely
+            finer = eased[intervals] & (fine > TRANSITION_SAMPLES)
+            if finer.any():
+                close = np.zeros(len(keys), bool)
+                close[parts[0][0][parts[0][6]]] = True
+                finer &= close[intervals]
+                if finer.any():
+                    parts.append(self._followed(arm, keys, intervals[finer], fine[finer]))
+            pair, fraction, push, normal, wrist, hand = (
+                np.concatenate([part[n] for part in parts]) for n in range(6))
             # each interval's deepest sample
             inside = np.flatnonzero(push > 0)
             if not len(inside):
