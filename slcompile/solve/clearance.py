@@ -148,12 +148,15 @@ class TorsoClearance:
         position = np.zeros((count, len(arm.hand_parents), 3))
         frame = np.empty((count, len(arm.hand_parents), 3, 3))
         identity = np.broadcast_to(np.eye(3), (count, 3, 3))
+        keyed = arm.hand_columns >= 0  # every keyed joint's rotation matrix in one call
+        turns = np.empty((count, len(arm.hand_parents), 3, 3))
+        turns[:, keyed] = matrix_from_quaternion(
+            keys[:, arm.hand_columns[keyed]].reshape(-1, 4)).reshape(count, -1, 3, 3)
         for row, (parent, column) in enumerate(zip(arm.hand_parents, arm.hand_columns)):
             above = identity if parent < 0 else frame[:, parent]
             origin = 0.0 if parent < 0 else position[:, parent]
             position[:, row] = origin + above @ arm.hand_offsets[row]
-            frame[:, row] = above if column < 0 else above @ matrix_from_quaternion(
-                keys[:, column])
+            frame[:, row] = above if column < 0 else above @ turns[:, row]
         palm = position[:, arm.middle] / 2 if arm.middle >= 0 else np.zeros((count, 3))
         return np.concatenate([np.zeros((count, 1, 3)), position, palm[:, None]], axis=1)
 
@@ -190,9 +193,9 @@ class TorsoClearance:
         reshaped = np.flatnonzero(reshaped)
         if len(reshaped):
             poses = np.zeros((len(reshaped), keys.shape[1], 4))
-            for column in arm.hand_columns[arm.hand_columns >= 0]:
-                poses[:, column] = slerp(keys[pair[reshaped], column],
-                                         keys[pair[reshaped] + 1, column], fraction[reshaped])
+            columns = arm.hand_columns[arm.hand_columns >= 0]
+            poses[:, columns] = slerp(keys[pair[reshaped]][:, columns],
+                                      keys[pair[reshaped] + 1][:, columns], fraction[reshaped])
             local[reshaped] = self._hand_shape(arm, poses)
         return local
 
