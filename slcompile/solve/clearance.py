@@ -205,9 +205,11 @@ class TorsoClearance:
         (the spine at rest)."""
         position = np.tile(arm.start, (len(rotations), 1))
         frame = np.broadcast_to(np.eye(3), (len(rotations), 3, 3))
+        turns = matrix_from_quaternion(rotations.reshape(-1, 4)).reshape(-1, len(ARM_JOINTS),
+                                                                          3, 3)
         for j in range(len(ARM_JOINTS)):
             position = position + frame @ arm.offsets[j]
-            frame = frame @ matrix_from_quaternion(rotations[:, j])
+            frame = frame @ turns[:, j]
         return position, frame
 
     def wrists(self, keys: np.ndarray) -> np.ndarray:
