@@ -43,6 +43,7 @@ from slcompile.solve.stroke_path import (
     unflipped_runs,
 )
 from slcompile.solve.touch import (
+    BESIDE_SITES,
     CONTACT_GAP_M,
     TORSO_COLUMNS,
     TORSO_MARGINS_M,
@@ -52,6 +53,7 @@ from slcompile.solve.touch import (
     stroke_points,
     touch_again,
     touch_candidates,
+    touch_beside,
     touch_named,
 )
 from slcompile.solve.turned import touch_turned
@@ -125,9 +127,16 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[hold], switched = touch_named(body, side, held, targets[hold], hands[hold],
                                                touch.rows(hold), places[hold], normals[hold],
                                                contact[hold], CONTACT_GAP_M)
-        targets[hold], _ = touch_turned(body, side, held, targets[hold], hands[hold],
-                                        touch.rows(hold), places[hold], normals[hold],
-                                        contact[hold], CONTACT_GAP_M)
+        targets[hold], turns = touch_turned(body, side, held, targets[hold], hands[hold],
+                                            touch.rows(hold), places[hold], normals[hold],
+                                            contact[hold], CONTACT_GAP_M)
+        # a hand written beside the head touching the middle of the face keeps its knuckle
+        # on that side of it
+        beside = np.array([BESIDE_SITES.get(n, 0.0) for n in site_names]) * contact
+        targets[hold] = touch_beside(body, side, held, targets[hold], turns @ hands[hold],
+                                     replace(touch.rows(hold),
+                                             chooses=touch.chooses[hold] & ~switched),
+                                     places[hold], normals[hold], beside[hold], CONTACT_GAP_M)
         # a turn in place the arm's limits stop may go the other way round
         hands = roomier_turns(body, side, rows, hands, stroke & ~other & turns_in_place(rows)
                               & (anchors >= 0) & ~other[np.maximum(anchors, 0)], anchors, held,

@@ -299,3 +299,76 @@ def stroke_ends(rows: list[Sample]) -> list[bool]:
             and np.allclose(row.palm, rows[i - 1].palm)
             and np.allclose(row.finger, rows[i - 1].finger)
             for i, row in enumerate(rows)]
+
+
+BESIDE_SITES = {f"{prefix}_{site}_side": sign for prefix, sign in (("r", -1.0), ("l", 1.0))
+                for site in ("forehead", "nose", "mouth", "chin")}
+"""The sides of the middle face sites a hand written beside the head circle touches
+(:func:`slcompile.analyse.placement.side_of_touch`), and the side of the middle of the face
+(the sign of avatar x) that hand is written on: ``l_`` the signer's left, +X."""
+
+
+KNUCKLE_BESIDE_M = 0.001
+"""How far to its side of the middle of the face (the skull base's x) the middle knuckle of a
+hand touching a middle face site from beside it is kept: the hand is written beside the head
+circle, and a reader sees it beside the face, not in front of it (SignSpelling Rule 1)."""
+
+
+BESIDE_SHIFT_M = 0.025
+"""How far at most the touch slides along the face toward the hand's side to keep the knuckle
+there: within what the contact still reads as the site touched (3 cm, issue #5's contact),
+with the centimetre or so the touching point already stands off the site (measured on the
+dev dictionary: a 2.5 cm slide of MAN and FATHER with the knuckle kept 1 cm beside the
+middle of the face left their fingertip 3.1 cm from the site)."""
+
+
+def touch_beside(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray,
+                 hands: np.ndarray, touch: Touch, places: np.ndarray, normals: np.ndarray,
+                 beside: np.ndarray, gap: float) -> np.ndarray:
+    """The touches of ``solved`` at the side of a middle face site (``beside``, per row: the
+    side of the face, -1, 0 or +1 in avatar x, :data:`BESIDE_SITES`) whose middle knuckle the
+    arm still brought to the other side of the middle of the face, or nearer it than
+    ``KNUCKLE_BESIDE_M``: the hand turned so that its fingertip, or thumb, touches at the side
+    while the hand itself stands across the face (MAN, FATHER, MOTHER: a five hand tilted over
+    the forehead or chin).  They are solved again with the touch slid along the face toward
+    the hand's side by the shortfall (at most ``BESIDE_SHIFT_M``), kept where the knuckle
+    comes out on its side.  ``hands`` are the hands as asked (turned as the touch
+    needed).  Returns the wrist targets of the rows as last solved."""
+    used = targets.copy()
+    rows = np.flatnonzero(beside != 0)
+    if not len(rows):
+        return used
+    skull_x = body.memo(("skull_x",), lambda: float(body.skeleton["skullbase"].center[0]))
+    prefix = "r_" if side == "right" else "l_"
+    knuckle = body.memo(("middle_knuckle", side), lambda: np.asarray(
+        body.skeleton[prefix + "middle1"].center, float) - np.asarray(
+        body.skeleton[prefix + "wrist"].center, float))
+
+    def across(arm: ArmRows, at: np.ndarray, sides: np.ndarray) -> np.ndarray:
+        x = arm.wrist[at, 0] + np.einsum("nj,j->n", arm.hand[at, 0], knuckle)
+        return (x - skull_x) * sides
+
+    sides = beside[rows]
+    short = KNUCKLE_BESIDE_M - across(solved, rows, sides)
+    need = short > 0
+    rows, sides, short = rows[need], sides[need], short[need]
+    if not len(rows):
+        return used
+    slide = np.zeros((len(rows), 3))
+    slide[:, 0] = sides * np.minimum(short, BESIDE_SHIFT_M)
+    moved = places[rows] + slide
+    aimed = targets[rows] + slide
+    again = ArmRows.of(solve_arms(body.skeleton, side, aimed, hands[rows],
+                               swivel=solved.swivel[rows], pronation=solved.pronation[rows]),
+                       side)
+    again.clamped[:] += solved.clamped[rows]
+    aimed = touch_again(body, side, again, aimed, hands[rows], touch.rows(rows), moved,
+                        normals[rows], np.ones(len(rows), bool), gap)
+    everywhere = np.arange(len(rows))
+    miss = np.linalg.norm(touch_miss(again, everywhere, touch.rows(rows), moved,
+                                     normals[rows], gap), axis=-1)
+    # only a slide that brings the knuckle to its side is worth moving the touch off its site
+    better = (across(again, everywhere, sides) > 0.0) & (miss <= NAMED_TOUCH_M)
+    solved.put(rows[better], ArmRows(*(getattr(again, f)[better] for f in ARM_ROW_FIELDS)))
+    used[rows[better]] = aimed[better]
+    return used
