@@ -242,6 +242,10 @@ FACE_FROM_THE_SIDE = frozenset({"forehead", "nose", "mouth", "chin"})
 """Sites on the middle of the face that a hand written beside the head circle touches on its
 own side of the face, from that side (:func:`side_of_touch`)."""
 
+FROM_BELOW_BESIDE = frozenset({"under_chin"})
+"""Sites a hand written below the head circle touches from below (:func:`_contact_site`) on
+its own side when it is also written beside the circle (:func:`side_of_touch`)."""
+
 CHEEKS = {"r_cheek": "right", "l_cheek": "left"}
 """The cheeks, and the page side of the head circle a hand is written on to touch one from the
 side (:func:`side_of_touch`)."""
@@ -258,7 +262,9 @@ def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str, *,
     (nearest) head circle, left or right of it and not below: the side of a middle face site
     (:data:`FACE_FROM_THE_SIDE`) toward the hand (``r_chin_side``, ...), or the cheek on the
     hand's side touched from that side (``r_cheek_side``); page sides, as the contact star is
-    read.  An ear touched by a hand written above the circle is touched from above
+    read.  A hand written below and beside the circle touches the underside of the chin
+    (:data:`FROM_BELOW_BESIDE`) on its side (``r_under_chin_side``), so that it stays beside
+    the face as written.  An ear touched by a hand written above the circle is touched from above
     (``r_ear_above``: GOVERNMENT, FULL-OF-KNOWLEDGE; the ear itself is touched from the side).
     Hands are written at the position of contact (SignSpelling Rule 1): MOTHER and FATHER, the
     hand drawn beside the face, touch the chin or forehead with the thumb from that side, the
@@ -267,15 +273,15 @@ def side_of_touch(symbols: tuple[Symbol, ...], hand: Symbol, site: str, *,
     cheek read from the page.  None for any other hand or site: the reading's site is touched
     as it is."""
     heads = tuple(s for s in symbols if s.kind == "head" and _is_head_circle(s))
-    if (site not in FACE_FROM_THE_SIDE and site not in CHEEKS and site not in EARS_FROM_ABOVE) \
-            or not heads:
+    if (site not in FACE_FROM_THE_SIDE and site not in CHEEKS and site not in EARS_FROM_ABOVE
+            and site not in FROM_BELOW_BESIDE) or not heads:
         return None
     frame = near_head(_head_frame(heads[0], (), heads), hand.centre)
     sides = _written_sides(hand.centre, frame, False)
     if site in EARS_FROM_ABOVE:
         return EARS_FROM_ABOVE[site] if "above" in sides else None
     beside = sorted(sides & {"left", "right"})
-    if "below" in sides or not beside:
+    if not beside or ("below" in sides) != (site in FROM_BELOW_BESIDE):
         return None
     side = beside[0]
     if mirror:

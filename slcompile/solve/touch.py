@@ -91,7 +91,8 @@ SKIN_OF_POINT = np.array([SKIN_DEPTH_M.get(name, 0.0) for name in POINT_NAMES])
 
 
 FROM_BELOW = {"under_chin": (0.0, -0.866, 0.5), "r_cheek_below": (0.0, -0.866, 0.5),
-              "l_cheek_below": (0.0, -0.866, 0.5)}
+              "l_cheek_below": (0.0, -0.866, 0.5), "r_under_chin_side": (0.0, -0.866, 0.5),
+              "l_under_chin_side": (0.0, -0.866, 0.5)}
 """Sites a hand reaches up to from below, and the way it comes from: from below and a little in
 front (30 degrees off straight down), so that the touching point is near the top of the hand
 and the hand hangs below the site (a hand written below the head circle touching the lower
@@ -302,8 +303,9 @@ def stroke_ends(rows: list[Sample]) -> list[bool]:
 
 
 BESIDE_SITES = {f"{prefix}_{site}_side": sign for prefix, sign in (("r", -1.0), ("l", 1.0))
-                for site in ("forehead", "nose", "mouth", "chin")}
-"""The sides of the middle face sites a hand written beside the head circle touches
+                for site in ("forehead", "nose", "mouth", "chin", "under_chin")}
+"""The sides of the middle face sites a hand written beside the head circle touches, and of
+the underside of the chin that a hand written below and beside it touches
 (:func:`slcompile.analyse.placement.side_of_touch`), and the side of the middle of the face
 (the sign of avatar x) that hand is written on: ``l_`` the signer's left, +X."""
 
@@ -320,6 +322,12 @@ there: within what the contact still reads as the site touched (3 cm, issue #5's
 with the centimetre or so the touching point already stands off the site (measured on the
 dev dictionary: a 2.5 cm slide of MAN and FATHER with the knuckle kept 1 cm beside the
 middle of the face left their fingertip 3.1 cm from the site)."""
+
+
+BESIDE_REACH_M = 0.028
+"""How far from the site the touching point (a joint centre, or a point of the hand's surface)
+of a touch slid along the face may end: the 3 cm within which issue #5's contact reads the
+site as touched, less a few millimetres."""
 
 
 def touch_beside(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarray,
@@ -367,8 +375,13 @@ def touch_beside(body: BodyModel, side: str, solved: ArmRows, targets: np.ndarra
     everywhere = np.arange(len(rows))
     miss = np.linalg.norm(touch_miss(again, everywhere, touch.rows(rows), moved,
                                      normals[rows], gap), axis=-1)
-    # only a slide that brings the knuckle to its side is worth moving the touch off its site
-    better = (across(again, everywhere, sides) > 0.0) & (miss <= NAMED_TOUCH_M)
+    # only a slide that brings the knuckle to its side is worth moving the touch off its site,
+    # and only as far as the touching point still reads as on it
+    points, _ = touch.rows(rows).pick(again.hand, normals[rows])
+    reached = again.wrist + np.einsum("nij,nj->ni", again.hand, points)
+    off_site = np.linalg.norm(reached - places[rows], axis=-1)
+    better = (across(again, everywhere, sides) > 0.0) & (miss <= NAMED_TOUCH_M) & (
+        off_site <= BESIDE_REACH_M)
     solved.put(rows[better], ArmRows(*(getattr(again, f)[better] for f in ARM_ROW_FIELDS)))
     used[rows[better]] = aimed[better]
     return used
