@@ -6,7 +6,9 @@ it finds best (a hold written below the face whose hand the arm turned off what 
 solved again with its point where the writing puts it, below the chin, for the hand as
 turned); then the touching samples once more, their wrist target moved by what the
 touching point still misses (with the other point, then with the hand turned a little, where
-that still misses); then the samples along strokes, keeping the candidate and pronation of the
+that still misses; a hand written beside the head touching the side of a middle face site
+slid along the face toward its side where its knuckle still crossed the middle of the face);
+then the samples along strokes, keeping the candidate and pronation of the
 hold they start from so the forearm turns smoothly, and going on from where the hold was
 solved, the hand's centre along the path (:mod:`.stroke_path`); the hands that would sink into
 the torso moved out of it along the body's normal; last the hands that touch the other hand,

@@ -7,7 +7,9 @@ centre with the skin beyond it (``SKIN_DEPTH_M``), just outside the site
 as the arm turned it (:func:`touch_again`, up to ``TOUCH_ROUNDS``), then tried with the
 point the writing names (:func:`touch_named`), then with the hand turned a little, within
 what is still read as the written orientation (:func:`.turned.touch_turned`: the arm may hold
-the written hand only away from its site).  Hands that touch the other hand are solved last
+the written hand only away from its site); a touch at the side of a middle face site whose
+middle knuckle still crosses the middle of the face slides toward its side
+(:func:`touch_beside`).  Hands that touch the other hand are solved last
 (:func:`.other_hand.touch_other_hand`), when the other hand's place is known.
 """
 
