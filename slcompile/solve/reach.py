@@ -6,7 +6,9 @@ it finds best (a hold written below the face whose hand the arm turned off what 
 solved again with its point where the writing puts it, below the chin, for the hand as
 turned); then the touching samples once more, their wrist target moved by what the
 touching point still misses (with the other point, then with the hand turned a little, where
-that still misses); then the samples along strokes, keeping the candidate and pronation of the
+that still misses; a hand written beside the head touching the side of a middle face site
+slid along the face toward its side where its knuckle still crossed the middle of the face);
+then the samples along strokes, keeping the candidate and pronation of the
 hold they start from so the forearm turns smoothly, and going on from where the hold was
 solved, the hand's centre along the path (:mod:`.stroke_path`); the hands that would sink into
 the torso moved out of it along the body's normal; last the hands that touch the other hand,
@@ -43,6 +45,7 @@ from slcompile.solve.stroke_path import (
     unflipped_runs,
 )
 from slcompile.solve.touch import (
+    BESIDE_SITES,
     CONTACT_GAP_M,
     TORSO_COLUMNS,
     TORSO_MARGINS_M,
@@ -52,6 +55,7 @@ from slcompile.solve.touch import (
     stroke_points,
     touch_again,
     touch_candidates,
+    touch_beside,
     touch_named,
 )
 from slcompile.solve.turned import touch_turned
@@ -125,9 +129,16 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets[hold], switched = touch_named(body, side, held, targets[hold], hands[hold],
                                                touch.rows(hold), places[hold], normals[hold],
                                                contact[hold], CONTACT_GAP_M)
-        targets[hold], _ = touch_turned(body, side, held, targets[hold], hands[hold],
-                                        touch.rows(hold), places[hold], normals[hold],
-                                        contact[hold], CONTACT_GAP_M)
+        targets[hold], turns = touch_turned(body, side, held, targets[hold], hands[hold],
+                                            touch.rows(hold), places[hold], normals[hold],
+                                            contact[hold], CONTACT_GAP_M)
+        # a hand written beside the head touching the middle of the face keeps its knuckle
+        # on that side of it
+        beside = np.array([BESIDE_SITES.get(n, 0.0) for n in site_names]) * contact
+        targets[hold] = touch_beside(body, side, held, targets[hold], turns @ hands[hold],
+                                     replace(touch.rows(hold),
+                                             chooses=touch.chooses[hold] & ~switched),
+                                     places[hold], normals[hold], beside[hold], CONTACT_GAP_M)
         # a turn in place the arm's limits stop may go the other way round
         hands = roomier_turns(body, side, rows, hands, stroke & ~other & turns_in_place(rows)
                               & (anchors >= 0) & ~other[np.maximum(anchors, 0)], anchors, held,
