@@ -2,7 +2,7 @@
 twist_axis, unflipped_runs): the hand's centre goes the arrow's way from where the hold was
 solved, each sample from the one before; a turn in place pivots about the hand's point; twists
 turn the hand about the forearm's own axis; a hand the arm flips over mid-stroke is kept as it
-was before the flip."""
+was before the flip, and so is one the arm leaves off its way."""
 
 from __future__ import annotations
 
@@ -191,6 +191,8 @@ def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was(
     first = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted - np.einsum("nij,nj->ni", asked, pivots), asked,
                                   swivel=swivel, pronation=pronation), side)
+    # the way starts where the arm put the hand's centre (as it does from a solved hold)
+    wanted = first.wrist + np.einsum("nij,nj->ni", first.hand, pivots)
     # the arm "flipped" the last two samples: their hands turned 180 degrees about the fingers
     flip = _turning([0.0, 0.0, 180.0, 180.0])
     solved = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
@@ -227,6 +229,47 @@ def test_a_run_is_solved_again_from_its_first_flip_with_the_hand_kept_as_it_was(
     assert np.allclose(mixed.hand[n - 1], first.hand[n - 1] @ flip[n - 1])
     assert np.allclose(mixed.hand[2], solved.hand[2])   # the travelling one as above
 
+
+
+def test_a_sample_whose_hand_the_arm_leaves_off_its_way_is_solved_again_as_a_flip_is():
+    # the arm left the last two samples' hands 15 cm forward of their way, barely turned (no
+    # flip): they are solved again with the hand kept as the sample before them reached it
+    body = _man_body()
+    side = "right"
+    n = 4
+    pivots = np.tile(stroke_hand_point(body, side), (n, 1))
+    wanted = np.array([0.15, 1.3, 0.35]) + np.outer(np.arange(n), [0.0, -0.02, 0.0])
+    asked = np.stack([np.eye(3)] * n)
+    swivel, pronation = np.full(n, -1), np.full(n, np.nan)
+    first = ArmRows.of(solve_arms(body.skeleton, side,
+                                  wanted - np.einsum("nij,nj->ni", asked, pivots), asked,
+                                  swivel=swivel, pronation=pronation), side)
+    wanted = first.wrist + np.einsum("nij,nj->ni", first.hand, pivots)   # where the arm goes
+    lost = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
+    lost.wrist[2:] += [0.0, 0.0, 0.15]
+    anchors = np.array([-1] + [0] * n)
+    reached_hand = np.zeros((n + 1, 3, 3))
+    reached_hand[0] = first.hand[0]
+    travels = np.array([False] + [True] * n)
+    unflipped_runs(body, side, lost, np.arange(n), np.arange(1, n + 1), anchors, reached_hand,
+                   travels, pivots, wanted, swivel, pronation)
+    centre = lost.wrist + np.einsum("nij,nj->ni", lost.hand, pivots)
+    assert np.linalg.norm(centre - wanted, axis=1).max() < 0.02
+    # a turn in place is its own: it stays where the arm left it
+    still = ArmRows(*(getattr(first, f).copy() for f in ARM_ROW_FIELDS))
+    still.wrist[2:] += [0.0, 0.0, 0.15]
+    unflipped_runs(body, side, still, np.arange(n), np.arange(1, n + 1), anchors, reached_hand,
+                   np.zeros(n + 1, bool), pivots, wanted, swivel, pronation)
+    assert np.allclose(still.wrist[2:], first.wrist[2:] + [0.0, 0.0, 0.15])
+
+
+def test_a_curve_the_arm_swung_forward_midway_stays_in_its_plane():
+    # WELCOME: both hands curve down and in while they turn from fingers forward to fingers
+    # back; the arm left the sixth sample's hand 15 cm forward of the curve (barely turned:
+    # no flip), and the curve spread 157% out of the wall plane
+    welcome = ("AS18241S18249S2880dS28815S1823dS18235M533x532S18235472x515S1823d500x515"
+               "S2880d499x490S28815473x490S18241508x468S18249467x468")
+    assert _movement_failures(welcome) == []
 
 def _man_body() -> BodyModel:
     return BodyModel(choose_avatar("man").skeleton)

@@ -235,15 +235,25 @@ been flipped over by the arm (:func:`unflipped_runs`; the dev dictionary measure
 degrees, and 30 beyond the turn the stroke asks for, worse)."""
 
 
+STROKE_LOST_M = 0.03
+"""A travelling stroke's sample whose hand's centre the arm leaves further than this from its
+way has lost it as a flip does (:func:`unflipped_runs`; its way starts at the hand's centre as
+its hold was solved, and 3 cm is what a viewer reads as off a path: the dev dictionary
+measured 11 strokes fewer on the way when only a jump of 3 cm from the sample before counts,
+the drift of several samples left alone)."""
+
+
 def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
                    followed: np.ndarray, anchors: np.ndarray, reached_hand: np.ndarray,
                    travels: np.ndarray, pivots: np.ndarray, wanted: np.ndarray,
                    swivel: np.ndarray, pronation: np.ndarray) -> None:
     """Re-solve the samples of each run of :func:`stroke_chain` from the first one whose hand
     the arm flipped over (turned more than ``STROKE_FLIP_DEGREES`` from the sample before it, or
-    from the hold for the first) to the run's end, with the hand kept as the sample before
-    the flip reached it and the hand's centre (``pivots``, wrist frame) on its way
-    (``wanted``); only strokes that travel (``travels``, (N,)): a turn in place is its turn.
+    from the hold for the first) or left off its way (``STROKE_LOST_M``) to the run's end, with
+    the hand kept as the sample before the flip reached it and the hand's centre (``pivots``,
+    wrist frame) on its way (``wanted``), kept where the re-solve does not leave the centre
+    further off than that; only strokes that travel (``travels``, (N,)): a turn in place is
+    its turn.
     ``rows`` index ``solved`` and ``followed`` the plan's rows, (n,) each, in time order;
     ``reached_hand`` (N, 3, 3) is the holds' solved hand.
 
@@ -255,15 +265,21 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     say: EARLY's fingertip brushing the chest and going forward, the hand turned 135 degrees
     from the one kept), the elbow and forearm are chosen afresh for those samples (measured
     on the dev dictionary: 28 more strokes go the arrow's way, 8 more signs keep the timing,
-    3 more hands sink into the torso)."""
+    3 more hands sink into the torso).  A sample the arm swings 15 cm forward of a curve
+    with its hand barely turned (WELCOME: the hold's elbow and the turn asked put the wrist
+    past what the arm reaches so) has lost the way as a flip does (measured on the dev
+    dictionary: 89 more strokes go the arrow's way)."""
     if not len(rows):
         return
     first = followed - 1 == anchors[followed]
     before = np.where(first[:, None, None], reached_hand[anchors[followed]],
                       solved.hand[np.maximum(rows - 1, 0)])
     moving = travels[followed]
-    flipped = (np.degrees(matrix_angles(solved.hand[rows], before)) > STROKE_FLIP_DEGREES) \
-        & moving
+    turned = np.degrees(matrix_angles(solved.hand[rows], before)) > STROKE_FLIP_DEGREES
+    miss = np.linalg.norm(wanted - solved.wrist[rows]
+                          - np.einsum("nij,nj->ni", solved.hand[rows], pivots), axis=-1)
+    lost = miss > STROKE_LOST_M
+    flipped = (turned | lost) & moving
     if not flipped.any():
         return
     run = np.cumsum(first) - 1
@@ -281,7 +297,10 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     again = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
                                   swivel=swivel[at], pronation=pronation[at]), side)
+    again_miss = np.linalg.norm(wanted[at] - again.wrist
+                                - np.einsum("nij,nj->ni", again.hand, pivots[at]), axis=-1)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
+    steady &= again_miss < np.maximum(miss[at], STROKE_LOST_M)
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
     loose = np.flatnonzero(~steady)   # the hold's candidate cannot keep the hand
     if len(loose):
