@@ -235,12 +235,12 @@ been flipped over by the arm (:func:`unflipped_runs`; the dev dictionary measure
 degrees, and 30 beyond the turn the stroke asks for, worse)."""
 
 
-STROKE_LOST_M = 0.03
+STROKE_LOST_M = 0.02
 """A travelling stroke's sample whose hand's centre the arm leaves further than this from its
 way has lost it as a flip does (:func:`unflipped_runs`; its way starts at the hand's centre as
-its hold was solved, and 3 cm is what a viewer reads as off a path: the dev dictionary
-measured 11 strokes fewer on the way when only a jump of 3 cm from the sample before counts,
-the drift of several samples left alone)."""
+its hold was solved).  Measured on the dev dictionary: 1 cm puts 13 strokes fewer on their
+way than 2 cm, 3 cm 4 fewer, and counting only a jump of 3 cm from the sample before (the
+drift of several samples left alone) 9 fewer still."""
 
 
 def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
@@ -268,7 +268,7 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     3 more hands sink into the torso).  A sample the arm swings 15 cm forward of a curve
     with its hand barely turned (WELCOME: the hold's elbow and the turn asked put the wrist
     past what the arm reaches so) has lost the way as a flip does (measured on the dev
-    dictionary: 89 more strokes go the arrow's way)."""
+    dictionary: 93 more strokes go the arrow's way)."""
     if not len(rows):
         return
     first = followed - 1 == anchors[followed]
