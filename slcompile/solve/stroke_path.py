@@ -251,9 +251,9 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     the arm flipped over (turned more than ``STROKE_FLIP_DEGREES`` from the sample before it, or
     from the hold for the first) or left off its way (``STROKE_LOST_M``) to the run's end, with
     the hand kept as the sample before the flip reached it and the hand's centre (``pivots``,
-    wrist frame) on its way (``wanted``), kept where the re-solve does not leave the centre
-    further off than that; only strokes that travel (``travels``, (N,)): a turn in place is
-    its turn.
+    wrist frame) on its way (``wanted``); in a run that only lost its way (no flip), a sample's
+    re-solve with the hold's elbow is kept where it leaves the centre no further off than
+    that; only strokes that travel (``travels``, (N,)): a turn in place is its turn.
     ``rows`` index ``solved`` and ``followed`` the plan's rows, (n,) each, in time order;
     ``reached_hand`` (N, 3, 3) is the holds' solved hand.
 
@@ -268,7 +268,8 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     3 more hands sink into the torso).  A sample the arm swings 15 cm forward of a curve
     with its hand barely turned (WELCOME: the hold's elbow and the turn asked put the wrist
     past what the arm reaches so) has lost the way as a flip does (measured on the dev
-    dictionary: 93 more strokes go the arrow's way)."""
+    dictionary: 98 more strokes go the arrow's way, 34 fewer curves leave their plane; held to
+    the lost run's test, the re-solves of flipped runs cost 5 strokes, MR. among them)."""
     if not len(rows):
         return
     first = followed - 1 == anchors[followed]
@@ -285,22 +286,25 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     run = np.cumsum(first) - 1
     starts = np.flatnonzero(first)
     ends = np.append(starts[1:], len(rows))
-    at, kept = [], []
+    at, kept, by_turn = [], [], []
     for r in np.unique(run[flipped]):   # the few runs that flip
         f = starts[r] + int(np.argmax(flipped[starts[r]:ends[r]]))
         # a sample that turns in place keeps its own turn
         frozen = [i for i in range(f, ends[r]) if moving[i]]
         at.extend(frozen)
         kept.extend([before[f]] * len(frozen))
+        by_turn.extend([bool(turned[f])] * len(frozen))
     at = np.array(at)
     hand = np.array(kept)
+    by_turn = np.array(by_turn, bool)
     again = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
                                   swivel=swivel[at], pronation=pronation[at]), side)
     again_miss = np.linalg.norm(wanted[at] - again.wrist
                                 - np.einsum("nij,nj->ni", again.hand, pivots[at]), axis=-1)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
-    steady &= again_miss < np.maximum(miss[at], STROKE_LOST_M)
+    # a run that only lost its way takes the hold's elbow only where it is no further off
+    steady &= by_turn | (again_miss < np.maximum(miss[at], STROKE_LOST_M))
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
     loose = np.flatnonzero(~steady)   # the hold's candidate cannot keep the hand
     if len(loose):
