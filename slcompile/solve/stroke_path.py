@@ -235,15 +235,25 @@ been flipped over by the arm (:func:`unflipped_runs`; the dev dictionary measure
 degrees, and 30 beyond the turn the stroke asks for, worse)."""
 
 
+STROKE_LOST_M = 0.02
+"""A travelling stroke's sample whose hand's centre the arm leaves further than this from its
+way has lost it as a flip does (:func:`unflipped_runs`; its way starts at the hand's centre as
+its hold was solved).  Measured on the dev dictionary: 1 cm puts 13 strokes fewer on their
+way than 2 cm, 3 cm 4 fewer, and counting only a jump of 3 cm from the sample before (the
+drift of several samples left alone) 9 fewer still."""
+
+
 def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray,
                    followed: np.ndarray, anchors: np.ndarray, reached_hand: np.ndarray,
                    travels: np.ndarray, pivots: np.ndarray, wanted: np.ndarray,
                    swivel: np.ndarray, pronation: np.ndarray) -> None:
     """Re-solve the samples of each run of :func:`stroke_chain` from the first one whose hand
     the arm flipped over (turned more than ``STROKE_FLIP_DEGREES`` from the sample before it, or
-    from the hold for the first) to the run's end, with the hand kept as the sample before
-    the flip reached it and the hand's centre (``pivots``, wrist frame) on its way
-    (``wanted``); only strokes that travel (``travels``, (N,)): a turn in place is its turn.
+    from the hold for the first) or left off its way (``STROKE_LOST_M``) to the run's end, with
+    the hand kept as the sample before the flip reached it and the hand's centre (``pivots``,
+    wrist frame) on its way (``wanted``); in a run that only lost its way (no flip), a sample's
+    re-solve with the hold's elbow is kept where it leaves the centre no further off than
+    that; only strokes that travel (``travels``, (N,)): a turn in place is its turn.
     ``rows`` index ``solved`` and ``followed`` the plan's rows, (n,) each, in time order;
     ``reached_hand`` (N, 3, 3) is the holds' solved hand.
 
@@ -255,33 +265,46 @@ def unflipped_runs(body: BodyModel, side: str, solved: ArmRows, rows: np.ndarray
     say: EARLY's fingertip brushing the chest and going forward, the hand turned 135 degrees
     from the one kept), the elbow and forearm are chosen afresh for those samples (measured
     on the dev dictionary: 28 more strokes go the arrow's way, 8 more signs keep the timing,
-    3 more hands sink into the torso)."""
+    3 more hands sink into the torso).  A sample the arm swings 15 cm forward of a curve
+    with its hand barely turned (WELCOME: the hold's elbow and the turn asked put the wrist
+    past what the arm reaches so) has lost the way as a flip does (measured on the dev
+    dictionary: 98 more strokes go the arrow's way, 34 fewer curves leave their plane; held to
+    the lost run's test, the re-solves of flipped runs cost 5 strokes, MR. among them)."""
     if not len(rows):
         return
     first = followed - 1 == anchors[followed]
     before = np.where(first[:, None, None], reached_hand[anchors[followed]],
                       solved.hand[np.maximum(rows - 1, 0)])
     moving = travels[followed]
-    flipped = (np.degrees(matrix_angles(solved.hand[rows], before)) > STROKE_FLIP_DEGREES) \
-        & moving
+    turned = np.degrees(matrix_angles(solved.hand[rows], before)) > STROKE_FLIP_DEGREES
+    miss = np.linalg.norm(wanted - solved.wrist[rows]
+                          - np.einsum("nij,nj->ni", solved.hand[rows], pivots), axis=-1)
+    lost = miss > STROKE_LOST_M
+    flipped = (turned | lost) & moving
     if not flipped.any():
         return
     run = np.cumsum(first) - 1
     starts = np.flatnonzero(first)
     ends = np.append(starts[1:], len(rows))
-    at, kept = [], []
+    at, kept, by_turn = [], [], []
     for r in np.unique(run[flipped]):   # the few runs that flip
         f = starts[r] + int(np.argmax(flipped[starts[r]:ends[r]]))
         # a sample that turns in place keeps its own turn
         frozen = [i for i in range(f, ends[r]) if moving[i]]
         at.extend(frozen)
         kept.extend([before[f]] * len(frozen))
+        by_turn.extend([bool(turned[f])] * len(frozen))
     at = np.array(at)
     hand = np.array(kept)
+    by_turn = np.array(by_turn, bool)
     again = ArmRows.of(solve_arms(body.skeleton, side,
                                   wanted[at] - np.einsum("nij,nj->ni", hand, pivots[at]), hand,
                                   swivel=swivel[at], pronation=pronation[at]), side)
+    again_miss = np.linalg.norm(wanted[at] - again.wrist
+                                - np.einsum("nij,nj->ni", again.hand, pivots[at]), axis=-1)
     steady = np.degrees(matrix_angles(again.hand, hand)) <= STROKE_FLIP_DEGREES
+    # a run that only lost its way takes the hold's elbow only where it is no further off
+    steady &= by_turn | (again_miss < np.maximum(miss[at], STROKE_LOST_M))
     solved.put(rows[at[steady]], ArmRows(*(getattr(again, f)[steady] for f in ARM_ROW_FIELDS)))
     loose = np.flatnonzero(~steady)   # the hold's candidate cannot keep the hand
     if len(loose):
