@@ -6,13 +6,14 @@ face the touch slides toward the hand's side (solve/touch.py ``touch_beside``)."
 
 import numpy as np
 
+from test_placement_ear_touch import touched_sites
+
 from slcompile.analyse import analyse
 from slcompile.body.skeleton import load_skeleton
 from slcompile.compiler import choose_avatar, compile_to_gltf
 from slcompile.conformance import judge
 from slcompile.ir.phonology import Articulator
 from slcompile.lexicon.sites import load_sites
-from slcompile.resolve import compose
 from slcompile.solve.body import BodyModel
 from slcompile.solve.touch import BESIDE_SITES, FROM_BELOW
 from slcompile.syntax import parse
@@ -28,15 +29,8 @@ fingertip touching the forehead's left side turned the hand so that its knuckle 
 the right of the middle of the face."""
 
 
-def contact_sites(fsw):
-    sign = read_sign(fsw)
-    plan = compose(sign, analyse(sign), name="x")
-    return [h.key.site for phase in plan.phases for side, h in phase.hands
-            if side == "right" and h.key.contact]
-
-
 def test_a_hand_written_below_and_beside_the_head_touches_under_the_chin_on_its_side():
-    assert contact_sites(LIE)[0] == "r_under_chin_side"
+    assert touched_sites(LIE)[0] == "r_under_chin_side"
     segments = analyse(read_sign(LIE)).timeline(RIGHT)
     assert [s.contact.site for s in segments if s.contact][0] == "under_chin"
 
