@@ -13,8 +13,9 @@ hold they start from so the forearm turns smoothly, and going on from where the 
 solved, the hand's centre along the path (:mod:`.stroke_path`); the hands that would sink into
 the torso moved out of it along the body's normal; last the hands that touch the other hand,
 whose place is known only then (there too the holds first, then the strokes with their hold's
-candidate and touching point).  A stroke that changes the handshape is placed by its hold's
-hand points.
+candidate and touching point), and a sign whose hand on the other hand then sinks into the
+chest moved out of it whole (:mod:`.pair_clearance`).  A stroke that changes the handshape is
+placed by its hold's hand points.
 Touching (which point, skin on skin, the re-solves) is :mod:`.touch`'s.  Joint limits are
 applied inside the arm solver only.
 """
