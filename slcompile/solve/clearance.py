@@ -361,6 +361,22 @@ class TorsoClearance:
                     poses[i][column] = turned if turned @ poses[i][column] >= 0 else -turned
         return [Via(i, found[i][0], poses[i], found[i][1]) for i in sorted(found)]
 
+    def vias_of_runs(self, runs: list[tuple[np.ndarray, np.ndarray]],
+                     between: PoseInterpolator) -> list[list[Via]]:
+        """:meth:`vias` of many runs of keys checked in one call, each run its keys (K, J, 4)
+        and which of its intervals are transitions (K - 1,); none from one run's last key to
+        the next one's first.  Per run its vias, intervals counted within the run."""
+        keys = np.concatenate([own for own, _ in runs])
+        checked = np.concatenate([np.append(np.ones(len(eased), bool), False)
+                                  for _, eased in runs])[:-1]
+        eased = np.concatenate([np.append(eased, False) for _, eased in runs])[:-1]
+        starts = np.cumsum([0] + [len(own) for own, _ in runs])
+        out: list[list[Via]] = [[] for _ in runs]
+        for via in self.vias(keys, checked, eased, between):
+            m = int(np.searchsorted(starts, via.interval, side="right")) - 1
+            out[m].append(via._replace(interval=via.interval - int(starts[m])))
+        return out
+
 
 def _farthest(skeleton: Skeleton, wrist: str, below: list[str]) -> float:
     """The longest chain of rest offsets from the wrist to a joint below it: no pose of the

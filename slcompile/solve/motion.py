@@ -122,21 +122,12 @@ def _cleared(laid: list[Laid], body: BodyModel, options: MotionOptions) -> list[
             joints = laid[members[0]].joints
             clearance = body.memo(("clearance", joints),
                                   lambda: TorsoClearance(body.skeleton, joints))
-            keys = np.concatenate([laid[i].keys for i in members])
-            # every interval of a sign, none from one sign's last key to the next one's first
-            checked = np.concatenate([np.append(np.ones(len(laid[i].eased), bool), False)
-                                      for i in members])[:-1]
-            starts = np.cumsum([0] + [len(laid[i].keys) for i in members])
-            eased = np.concatenate([np.append(laid[i].eased, False) for i in members])[:-1]
-            vias = clearance.vias(keys, checked, eased, laid[members[0]].between)
-            by_sign: dict[int, list[Via]] = {}
-            for via in vias:
-                m = int(np.searchsorted(starts, via.interval, side="right")) - 1
-                by_sign.setdefault(members[m], []).append(
-                    via._replace(interval=via.interval - int(starts[m])))
-            for i, own in by_sign.items():
-                laid[i] = _with_vias(laid[i], own, clearance, options.fps)
-                changed.append(i)
+            found = clearance.vias_of_runs([(laid[i].keys, laid[i].eased) for i in members],
+                                           laid[members[0]].between)
+            for i, own in zip(members, found):
+                if own:
+                    laid[i] = _with_vias(laid[i], own, clearance, options.fps)
+                    changed.append(i)
         pending = sorted(changed)
         if not pending:
             break

@@ -171,18 +171,13 @@ def _round_the_torso(body: BodyModel, joints: tuple[str, ...], between: PoseInte
     for _ in range(CLEARANCE_ROUNDS):
         if not pending:
             break
-        keys = np.concatenate([np.stack(paths[n]) for n in pending])
-        # the legs of each way, none from one way's last pose to the next one's first
-        checked = np.concatenate([np.append(np.ones(len(paths[n]) - 1, bool), False)
-                                  for n in pending])[:-1]
-        firsts = np.cumsum([0] + [len(paths[n]) for n in pending])
-        changed = set()
-        for via in sorted(clearance.vias(keys, checked, np.ones_like(checked), between),
-                          key=lambda v: -v.interval):  # from the last: indices stay valid
-            m = int(np.searchsorted(firsts, via.interval, side="right")) - 1
-            paths[pending[m]].insert(via.interval - int(firsts[m]) + 1, via.pose)
-            changed.add(pending[m])
-        pending = sorted(changed)
+        # every leg of a way is a transition
+        found = clearance.vias_of_runs([(np.stack(paths[n]), np.ones(len(paths[n]) - 1, bool))
+                                        for n in pending], between)
+        for n, vias in zip(pending, found):
+            for via in reversed(vias):  # from the last: indices stay valid
+                paths[n].insert(via.interval + 1, via.pose)
+        pending = [n for n, vias in zip(pending, found) if vias]
     return paths
 
 
