@@ -49,12 +49,11 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
         other = results.get((key[0], other_side))
         if other is None or not other_rows:
             continue
-        phases = [r.phase for r in other_rows]
         for i, row in enumerate(samples[key]):
             if row.site != "other_hand":
                 continue
             # the other hand as it is posed in this phase (its last sample up to it)
-            j = max((k for k, phase in enumerate(phases) if phase <= row.phase), default=0)
+            j = posed_on(other_rows, row.phase)
             posed.append((other_rows[j].handshape, other_rows[j].curl))
             frames.append(other.hand[j])
             wrists.append(other.wrist[j])
@@ -185,6 +184,12 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
     touch_again(body, side, stroked, aimed, hands[along], touch, places[along],
                  direction[along], contact, OTHER_HAND_GAP_M)
     _store(results, [picked[n] for n in along], stroked)
+
+
+def posed_on(other_rows: list, phase: int) -> int:
+    """The other hand's sample a touch of it in ``phase`` is posed on: its last sample up to
+    that phase (its first if none is)."""
+    return max((k for k, row in enumerate(other_rows) if row.phase <= phase), default=0)
 
 
 def _carried(body: BodyModel, side: str, picked: list[tuple[tuple[int, str], int]],

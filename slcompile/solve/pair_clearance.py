@@ -17,6 +17,7 @@ import numpy as np
 
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import BodyModel
+from slcompile.solve.other_hand import posed_on
 from slcompile.solve.quaternions import matrix_angles
 from slcompile.solve.touch import TORSO_COLUMNS, TORSO_MARGINS_M, hand_point_table
 
@@ -98,7 +99,7 @@ def _touches_kept(plan: int, samples, results, moved) -> bool:
         for i, row in enumerate(samples[key]):
             if row.site != "other_hand":
                 continue
-            j = _posed_on(samples, key, row.phase)
+            j = posed_on(samples[other], row.phase)
             before = _relative(results[key].wrist[i], results[key].hand[i],
                                results[other].wrist[j], results[other].hand[j])
             after = _relative(moved[key][1][i], moved[key][2][i], moved[other][1][j],
@@ -112,14 +113,6 @@ def _touches_kept(plan: int, samples, results, moved) -> bool:
 def _relative(wrist, hand, other_wrist, other_hand) -> tuple[np.ndarray, np.ndarray]:
     """A hand's wrist and orientation in the frame of the other hand."""
     return other_hand.T @ (wrist - other_wrist), other_hand.T @ hand
-
-
-def _posed_on(samples, key: tuple[int, str], phase: int) -> int:
-    """The other hand's sample a touch of ``key``'s hand in ``phase`` is posed on: its last
-    sample up to that phase (as :func:`.other_hand.touch_other_hand` takes it)."""
-    other = (key[0], SIDES[1 - SIDES.index(key[1])])
-    phases = [r.phase for r in samples[other]]
-    return max((k for k, at in enumerate(phases) if at <= phase), default=0)
 
 
 def _moved(hands: list, moves: dict[int, np.ndarray], samples, results, body: BodyModel
@@ -143,7 +136,7 @@ def _moved(hands: list, moves: dict[int, np.ndarray], samples, results, body: Bo
             other = (key[0], SIDES[1 - SIDES.index(side)])
             for i, row in enumerate(samples[key]):
                 if given is not None and row.site == "other_hand":
-                    j = _posed_on(samples, key, row.phase)
+                    j = posed_on(samples[other], row.phase)
                     at, turned = _relative(results[key].wrist[i], results[key].hand[i],
                                            results[other].wrist[j], results[other].hand[j])
                     wanted[n], hand[n] = given[1][j] + given[2][j] @ at, given[2][j] @ turned
