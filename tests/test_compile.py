@@ -131,7 +131,7 @@ def _rotation_at(clip, joint: str, times: np.ndarray) -> np.ndarray:
     return out / np.linalg.norm(out, axis=-1, keepdims=True)
 
 
-def test_a_shrug_in_one_sign_and_an_arm_in_the_next_share_the_clavicle_track():
+def test_a_shrug_in_one_sign_and_an_arm_in_the_next_share_the_clavicle_track(tmp_path):
     # the first sign raises the left shoulder (S36e00, a face-track shrug of the clavicle);
     # the second reaches far with the left arm, which turns that same clavicle
     shrug = "M523x530S15d11486x492S26a03475x509S36e00477x470"
@@ -152,9 +152,16 @@ def test_a_shrug_in_one_sign_and_an_arm_in_the_next_share_the_clavicle_track():
     assert np.degrees(2 * np.arccos(np.abs(reached[:, 0]).min())) > 1, "the clavicle turns"
     played = _rotation_at(sentence, "l_acromioclavicular", own + signs[1]["t0"] - own[0])
     np.testing.assert_allclose(np.abs(np.sum(played * reached, axis=-1)), 1.0, atol=1e-4)
+    written = tmp_path / "shrug.glb"  # one track a joint: a file the validator passes
+    written.write_bytes(compile_to_gltf([parse(f"{shrug} {reach}", fmt="fsw")], avatar=MAN,
+                                        mesh=False).gltf.glb())
+    (report,) = validate(written)
+    assert report["numErrors"] == 0 and report["numWarnings"] == 0, report["messages"]
+    assert [a["name"] for a in three_check(written)["animations"]] == [
+        "sign-1", "sign-2", "sentence"]
 
 
-def test_a_way_between_two_signs_of_a_text_goes_round_the_torso(monkeypatch):
+def test_a_way_between_two_signs_of_a_text_goes_round_the_torso(monkeypatch, tmp_path):
     # dev dictionary: from the first sign's end the right hand goes down to touch the chest;
     # on the straight way there its fingertips went into the chest
     text = ("AS10012S20500S2d405S2ff00M552x553S10012506x510S2ff00482x483S20500494x504"
@@ -167,6 +174,14 @@ def test_a_way_between_two_signs_of_a_text_goes_round_the_torso(monkeypatch):
         return [f.measured for f in found.failures if "torso" in f.measured]
 
     assert torso_failures() == []
+    # the sentence with its via is a file the validator passes and three.js plays
+    written = tmp_path / "round.glb"
+    written.write_bytes(compile_to_gltf([parse(text, fmt="fsw")], avatar=MAN,
+                                        mesh=False).gltf.glb())
+    (report,) = validate(written)
+    assert report["numErrors"] == 0 and report["numWarnings"] == 0, report["messages"]
+    assert [a["name"] for a in three_check(written)["animations"]] == [
+        "sign-1", "sign-2", "sentence"]
     monkeypatch.setattr(sentence, "_round_the_torso", lambda body, joints, between, ends,
                         starts: [[end, start] for end, start in zip(ends, starts)])
     assert torso_failures() != []
