@@ -42,6 +42,27 @@ def torso_pushes(body: BodyModel, side: str, rows: list, wrist: np.ndarray,
     return body.torso_way_out(points, TORSO_MARGINS_M)
 
 
+def _pushes(keys: list[tuple[int, str]], samples, results, body: BodyModel
+            ) -> list[tuple[tuple[int, str], np.ndarray]]:
+    """Per key (in order) with a sample placed on the other hand, the :func:`torso_pushes` of
+    those samples: worked out in one call per side."""
+    found: dict[tuple[int, str], np.ndarray] = {}
+    for side in SIDES:
+        mine = [(key, [i for i, r in enumerate(samples[key]) if r.site == "other_hand"])
+                for key in keys if key[1] == side]
+        mine = [(key, placed) for key, placed in mine if placed]
+        if not mine:
+            continue
+        rows = [samples[key][i] for key, placed in mine for i in placed]
+        wrist = np.concatenate([results[key].wrist[placed] for key, placed in mine])
+        hand = np.concatenate([results[key].hand[placed] for key, placed in mine])
+        push = torso_pushes(body, side, rows, wrist, hand)
+        ends = np.cumsum([len(placed) for _, placed in mine])
+        for (key, _), part in zip(mine, np.split(push, ends[:-1])):
+            found[key] = part
+    return [(key, found[key]) for key in keys if key in found]
+
+
 def keep_pairs_out_of_torso(keys: list[tuple[int, str]], samples, results,
                             body: BodyModel) -> None:
     """Move out of the torso each sign of ``keys`` (hands that touch the other hand) whose
@@ -49,14 +70,7 @@ def keep_pairs_out_of_torso(keys: list[tuple[int, str]], samples, results,
     touches needs (``results`` are overwritten row by row)."""
     for _ in range(PAIR_ROUNDS):
         moves: dict[int, np.ndarray] = {}
-        for key in keys:
-            rows = samples[key]
-            placed = [i for i, r in enumerate(rows) if r.site == "other_hand"]
-            if not placed:
-                continue
-            solved = results[key]
-            push = torso_pushes(body, key[1], [rows[i] for i in placed], solved.wrist[placed],
-                                solved.hand[placed])
+        for key, push in _pushes(keys, samples, results, body):
             largest = push[np.argmax(np.einsum("ni,ni->n", push, push))]
             if largest.any() and (key[0] not in moves
                                   or largest @ largest > moves[key[0]] @ moves[key[0]]):
