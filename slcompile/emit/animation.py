@@ -3,15 +3,16 @@
 Owns how a :class:`~slcompile.ir.pose.Clip` is written (the contract's rules): a sampler and
 a channel per joint, channels in skeleton order (translation before rotation), identical time
 arrays shared, rotations as unit (x, y, z, w) with each key in the hemisphere of the one
-before, the clip's ``extras`` thawed into JSON with sorted keys.  The arrays go through an
-``add`` callable (the writer's: it stores them and returns accessor indices) and, for the
-values of many joints at once, its ``add_each``.
+before, the clip's ``extras`` thawed into JSON with sorted keys.  The arrays of all the clip's
+tracks are converted together (a clip has a few dozen small arrays: numpy calls per array
+would cost more than the work) and go, one accessor's bytes at a time, through a ``stage``
+callable (the writer's: it stores them and returns accessor indices).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, Callable
+from typing import Any, Callable, Iterator, NamedTuple, Optional
 
 import numpy as np
 
@@ -20,33 +21,45 @@ from slcompile.ir.pose import Clip, ClipError, JointKeys, TranslationTrack
 INPUT_VIEW = "animation-input"
 OUTPUT_VIEW = "animation-output"
 _PATH_ORDER = {"translation": 0, "rotation": 1}
+_ACCESSOR_TYPE = {"translation": "VEC3", "rotation": "VEC4"}
+_FLOAT_BYTES = 4
 
-Add = Callable[..., int]
-"""``add(values, accessor_type=..., view=..., bounds=False) -> accessor index``."""
-AddEach = Callable[..., list[int]]
-"""``add_each(values, accessor_type=..., view=...) -> an accessor index per row of values``
-(J, K, ...), as ``add`` of each row would give (without bounds)."""
+Bounds = Optional[tuple[list[float], list[float]]]
+Stage = Callable[[bytes, int, str, str, Bounds], int]
+"""``stage(data, count, accessor_type, view, bounds) -> accessor index``: ``data`` is the
+accessor's float32 little-endian bytes (``count`` elements), ``bounds`` its ``min`` and
+``max`` (or None for none)."""
 
 
-def animation_of(clip: Clip, index: Mapping[str, int], add: Add, add_each: AddEach) -> dict:
+class _Keys(NamedTuple):
+    """A track's keys as arrays: ``values[j, k]`` holds for ``joints[j]`` at ``times[k]``."""
+
+    path: str
+    joints: tuple[str, ...]
+    times: np.ndarray
+    values: np.ndarray
+
+
+def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> dict:
     """The glTF animation object of ``clip`` over nodes ``index`` (joint name -> node)."""
-    channels_of = []  # (node, path order, path, times accessor, output accessor, interpolation)
-    for track in clip.tracks:
-        joints = track.joints if isinstance(track, JointKeys) else (track.joint,)
-        unknown = sorted(set(joints) - set(index))
+    tracks = [_keys(track) for track in clip.tracks]
+    for keys in tracks:
+        unknown = sorted(set(keys.joints) - index.keys())
         if unknown:
             raise ClipError(f"clip {clip.name!r}: the skeleton has no joint(s) {unknown}")
-        times = add(_times_f32(clip, track), accessor_type="SCALAR", view=INPUT_VIEW,
-                    bounds=True)
-        if isinstance(track, JointKeys):
-            outputs = _outputs(track.path, track.values, add_each)
-        elif isinstance(track, TranslationTrack):
-            outputs = _outputs("translation", np.array(track.translations_m)[None], add_each)
-        else:
-            outputs = _outputs("rotation", np.array(track.rotations_wxyz)[None], add_each)
-        for joint, output in zip(joints, outputs):
-            channels_of.append((index[joint], _PATH_ORDER[track.path], track.path, times,
-                                output, track.interpolation))
+    times = _times_f32(clip, tracks)
+    rows = {path: _rows(_stored(path, [k.values for k in tracks if k.path == path]),
+                        [k for k in tracks if k.path == path])
+            for path in _PATH_ORDER}
+    channels_of = []  # (node, path order, path, times accessor, output accessor, interpolation)
+    for track, keys, (data, first, last) in zip(clip.tracks, tracks, times):
+        count = len(keys.times)
+        times_accessor = stage(data, count, "SCALAR", INPUT_VIEW, ([first], [last]))
+        for joint in keys.joints:
+            output = stage(next(rows[keys.path]), count, _ACCESSOR_TYPE[keys.path],
+                           OUTPUT_VIEW, None)
+            channels_of.append((index[joint], _PATH_ORDER[keys.path], keys.path,
+                                times_accessor, output, track.interpolation))
     channels_of.sort(key=lambda c: c[:2])
     samplers = [{"input": c[3], "output": c[4], "interpolation": c[5]} for c in channels_of]
     channels = [{"sampler": i, "target": {"node": c[0], "path": c[2]}}
@@ -55,27 +68,66 @@ def animation_of(clip: Clip, index: Mapping[str, int], add: Add, add_each: AddEa
             "extras": thaw(clip.extras)}
 
 
-def _times_f32(clip: Clip, track) -> np.ndarray:
-    times = np.array(track.times_s, dtype=np.float32)
-    if np.any(np.diff(times) <= 0):
-        where = ", ".join(track.joints) if isinstance(track, JointKeys) else track.joint
-        raise ClipError(f"clip {clip.name!r}: {track.path} keys of {where!r} are closer "
-                        "than float32 can keep apart")
-    return times
+def _keys(track) -> _Keys:
+    if isinstance(track, JointKeys):
+        return _Keys(track.path, track.joints, track.times_s, track.values)
+    values = track.translations_m if isinstance(track, TranslationTrack) \
+        else track.rotations_wxyz
+    return _Keys(track.path, (track.joint,), np.array(track.times_s), np.array(values)[None])
 
 
-def _outputs(path: str, values: np.ndarray, add_each: AddEach) -> list[int]:
-    """One output accessor per joint of ``values`` (J, K, 3 or 4): translations as they are,
-    rotations (w, x, y, z) as unit (x, y, z, w), each key in the hemisphere of the one before
-    (the same rotations)."""
+def _times_f32(clip: Clip, tracks: list[_Keys]) -> list[tuple[bytes, float, float]]:
+    """Each track's times as stored (float32 bytes) with their min and max: the first and
+    the last, once it is checked that float32 keeps them strictly increasing."""
+    flat = np.concatenate([keys.times for keys in tracks]).astype("<f4")
+    ends = np.cumsum([len(keys.times) for keys in tracks])
+    starts = np.concatenate([[0], ends[:-1]])
+    closer = np.diff(flat) <= 0
+    closer[ends[:-1] - 1] = False  # from one track's last key to the next one's first
+    if closer.any():
+        keys = tracks[int(np.searchsorted(ends, int(np.argmax(closer)), side="right"))]
+        raise ClipError(f"clip {clip.name!r}: {keys.path} keys of {', '.join(keys.joints)!r} "
+                        "are closer than float32 can keep apart")
+    data = flat.tobytes()
+    firsts, lasts = flat[starts].tolist(), flat[ends - 1].tolist()
+    return [(data[_FLOAT_BYTES * start:_FLOAT_BYTES * end], first, last)
+            for start, end, first, last in zip(starts.tolist(), ends.tolist(), firsts, lasts)]
+
+
+def _stored(path: str, values: list[np.ndarray]) -> bytes:
+    """The values of many tracks ((J, K, 3 or 4) arrays, one row of keys per joint) as stored,
+    row after row: translations as they are, rotations (w, x, y, z) as unit (x, y, z, w), each
+    key in the hemisphere of the one before in its row (the same rotations)."""
+    if not values:
+        return b""
     if path == "translation":
-        return add_each(values, accessor_type="VEC3", view=OUTPUT_VIEW)
-    q = values / np.linalg.norm(values, axis=-1, keepdims=True)
-    flips = np.concatenate([np.zeros((len(q), 1), bool),
-                            np.sum(q[:, 1:] * q[:, :-1], axis=-1) < 0], axis=1)
-    q = q * np.where(np.logical_xor.accumulate(flips, axis=1), -1.0, 1.0)[..., None]
-    q_xyzw = np.ascontiguousarray(q[..., [1, 2, 3, 0]], dtype="<f4")  # as stored, at once
-    return add_each(q_xyzw, accessor_type="VEC4", view=OUTPUT_VIEW)
+        return np.concatenate([v.reshape(-1, 3) for v in values]).astype("<f4").tobytes()
+    # by component (w, x, y, z: rows of keys end to end): numpy's sums along a last axis of 4
+    # cost ~20 ns a key, these ~1 ns; they add left to right, as np.linalg.norm and np.sum do
+    w, x, y, z = np.concatenate([v.transpose(2, 0, 1).reshape(4, -1) for v in values], axis=1)
+    norm = np.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    lengths = np.repeat([v.shape[1] for v in values], [v.shape[0] for v in values])
+    starts = np.cumsum(lengths) - lengths
+    flips = np.zeros(len(w), bool)
+    flips[1:] = w[1:] * w[:-1] + x[1:] * x[:-1] + y[1:] * y[:-1] + z[1:] * z[:-1] < 0
+    flips[starts] = False  # a row's first key keeps its sign
+    odd = np.logical_xor.accumulate(flips)  # flips so far; within a row, since its start:
+    odd ^= np.repeat(odd[starts], lengths)
+    stored = np.empty((len(w), 4), "<f4")
+    stored[:, 0], stored[:, 1], stored[:, 2], stored[:, 3] = x, y, z, w
+    stored[odd] *= -1  # exact: the negated rotation, the same one
+    return stored.tobytes()
+
+
+def _rows(data: bytes, tracks: list[_Keys]) -> Iterator[bytes]:
+    """``data`` (as :func:`_stored` gives it) cut into one joint's row of keys at a time."""
+    offset = 0
+    for keys in tracks:
+        size = keys.values.shape[1] * keys.values.shape[2] * _FLOAT_BYTES
+        for _ in keys.joints:
+            yield data[offset:offset + size]
+            offset += size
 
 
 def thaw(value: Any) -> Any:

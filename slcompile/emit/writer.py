@@ -143,28 +143,16 @@ class GltfWriter:
         staged_keys: dict[bytes, int] = {}
         sizes = {view: store.size for view, store in self._views.items()}
 
-        def add(values, *, accessor_type: str, view: str, bounds: bool = False) -> int:
-            return stage(pack(values, accessor_type, FLOAT), accessor_type, view, bounds)
-
-        def add_each(values, *, accessor_type: str, view: str) -> list[int]:
-            # one accessor per row of values (J, K, ...), packed at once
-            rows = np.asarray(values)
-            typed = pack(rows.reshape((-1,) + rows.shape[2:]), accessor_type, FLOAT)
-            return [stage(row, accessor_type, view, False)
-                    for row in typed.reshape(rows.shape)]
-
-        def stage(typed, accessor_type: str, view: str, bounds: bool) -> int:
-            data = typed.tobytes()
+        def stage(data: bytes, count: int, accessor_type: str, view: str, bounds) -> int:
             key = hashlib.blake2b(data, digest_size=16, person=view.encode()[:16]).digest() \
-                + accessor_type.encode() + bytes([bounds])
+                + accessor_type.encode() + bytes([bounds is not None])
             found = staged_keys.get(key, self._recent.get(key))
             if found is not None:
                 return found
             accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
-                        "componentType": FLOAT, "count": len(typed), "type": accessor_type}
-            if bounds:
-                minimum, maximum = bounds_of(typed)
-                accessor["min"], accessor["max"] = list(minimum), list(maximum)
+                        "componentType": FLOAT, "count": count, "type": accessor_type}
+            if bounds is not None:
+                accessor["min"], accessor["max"] = bounds
             padded = data + b"\0" * (-len(data) % ALIGNMENT)
             sizes[view] += len(padded)
             number = self._first + self._accessors.count + len(staged)
@@ -172,7 +160,7 @@ class GltfWriter:
             staged_keys[key] = number
             return number
 
-        animation = animation_of(clip, self._index, add, add_each)
+        animation = animation_of(clip, self._index, stage)
         for view, padded, _ in staged:
             self._views[view].append(padded)
         self._accessors.extend([accessor for _, _, accessor in staged])
