@@ -7,13 +7,15 @@ import dataclasses
 import io
 import json
 
+import numpy as np
 import pytest
 
+from gltf_tools import accessor, read_glb
 from slcompile.emit import writer as writer_module
 from slcompile.emit.gltf import emit_gltf, head
 from slcompile.emit.mesh import bone_mesh
 from slcompile.emit.writer import GltfWriter
-from slcompile.ir.pose import ClipError
+from slcompile.ir.pose import Clip, ClipError, JointKeys, Track
 from test_emit_gltf import CLIPS, SKELETON
 
 
@@ -35,6 +37,47 @@ def test_spooled_bytes_equal_the_in_memory_file(with_mesh, count):
     expected = emit_gltf(SKELETON, CLIPS[:count], mesh=mesh)
     assert _spooled(CLIPS[:count], mesh) == expected.glb()
     assert _spooled(CLIPS[:count], mesh, "gltf").decode() == expected.gltf()
+
+
+def _keyed_clip() -> Clip:
+    """Joint keys whose rows flip hemisphere (and start in either), beside a track of another
+    length, under a name JSON must escape."""
+    rng = np.random.default_rng(7)
+    rotations = rng.normal(size=(3, 6, 4))
+    rotations /= np.linalg.norm(rotations, axis=-1, keepdims=True)
+    rotations[1, 0] *= -1
+    return Clip('a "quoted" \\ näme', (
+        JointKeys(("r_shoulder", "r_elbow", "r_wrist"), np.linspace(0, 1, 6), rotations),
+        Track("l_wrist", (0.0, 0.5), ((1.0, 0.0, 0.0, 0.0), (-1.0, 0.0, 0.0, 0.0))),
+        JointKeys(("HumanoidRoot",), np.array([0.0, 2.0]), np.ones((1, 2, 3)),
+                  path="translation"),
+    ), {"source": "M1", "segments": [], "clamped": 0, "note": ["é", {"b": 1, "a": None}]})
+
+
+@pytest.mark.parametrize("fmt", ["glb", "gltf"])
+def test_joint_keys_spooled_give_the_in_memory_bytes(fmt):
+    clips = [_keyed_clip(), *CLIPS]
+    expected = emit_gltf(SKELETON, clips)
+    assert _spooled(clips, fmt=fmt) == (expected.glb() if fmt == "glb"
+                                        else expected.gltf().encode())
+
+
+def test_each_row_of_joint_keys_keeps_its_first_key_and_then_one_hemisphere():
+    clip = _keyed_clip()
+    document, blob = read_glb(emit_gltf(SKELETON, [clip]).glb())
+    (animation,) = document["animations"]
+    outputs = {(document["nodes"][c["target"]["node"]]["name"], c["target"]["path"]):
+               accessor(document, blob, animation["samplers"][c["sampler"]]["output"])
+               for c in animation["channels"]}
+    rotations = clip.tracks[0].values
+    for row, joint in enumerate(clip.tracks[0].joints):
+        q_xyzw = outputs[(joint, "rotation")].astype(float)
+        assert np.allclose(q_xyzw[0], rotations[row, 0, [1, 2, 3, 0]], atol=1e-6)
+        assert np.all(np.sum(q_xyzw[1:] * q_xyzw[:-1], axis=1) >= 0)
+        assert np.allclose(np.abs(np.sum(q_xyzw * rotations[row][:, [1, 2, 3, 0]], axis=1)), 1,
+                           atol=1e-6)
+    assert np.array_equal(outputs[("l_wrist", "rotation")], [[0, 0, 0, 1], [0, 0, 0, 1]])
+    assert np.array_equal(outputs[("HumanoidRoot", "translation")], np.ones((2, 3)))
 
 
 def test_arrays_are_shared_only_among_the_recent_ones(monkeypatch):

@@ -3,10 +3,12 @@
 Owns how a :class:`~slcompile.ir.pose.Clip` is written (the contract's rules): a sampler and
 a channel per joint, channels in skeleton order (translation before rotation), identical time
 arrays shared, rotations as unit (x, y, z, w) with each key in the hemisphere of the one
-before, the clip's ``extras`` thawed into JSON with sorted keys.  The arrays of all the clip's
+before, the clip's ``extras`` as JSON with sorted keys.  The arrays of all the clip's
 tracks are converted together (a clip has a few dozen small arrays: numpy calls per array
 would cost more than the work) and go, one accessor's bytes at a time, through a ``stage``
-callable (the writer's: it stores them and returns accessor indices).
+callable (the writer's: it stores them and returns accessor indices).  The result, an
+:class:`Animation`, becomes a JSON object (:meth:`Animation.as_json`) or straight its text
+(:meth:`Animation.json_text`, for a file spooled to disk).
 """
 
 from __future__ import annotations
@@ -40,8 +42,53 @@ class _Keys(NamedTuple):
     values: np.ndarray
 
 
-def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> dict:
-    """The glTF animation object of ``clip`` over nodes ``index`` (joint name -> node)."""
+class Channel(NamedTuple):
+    """A channel and its sampler: ``node``'s ``path`` keyed at the times of accessor
+    ``input`` to the values of accessor ``output``."""
+
+    node: int
+    path: str
+    input: int
+    output: int
+    interpolation: str
+
+
+class Animation(NamedTuple):
+    """A glTF animation: its channels in the order written, each with its own sampler, and
+    the clip's (frozen) ``extras``."""
+
+    name: str
+    channels: tuple[Channel, ...]
+    extras: Mapping[str, Any]
+
+    def as_json(self) -> dict:
+        """The glTF animation object."""
+        return {"name": self.name,
+                "samplers": [{"input": c.input, "output": c.output,
+                              "interpolation": c.interpolation} for c in self.channels],
+                "channels": [{"sampler": i, "target": {"node": c.node, "path": c.path}}
+                             for i, c in enumerate(self.channels)],
+                "extras": thaw(self.extras)}
+
+    def json_text(self, text_of: Callable[[Any], str]) -> str:
+        """``text_of(self.as_json())`` (``text_of`` being the writer's JSON form: compact,
+        sorted keys), with the samplers and channels written directly: a dictionary has
+        hundreds of thousands of them, and this is some times faster than the json module.
+        Paths and interpolations are from fixed sets of plain words (no escaping)."""
+        channels = ",".join([_CHANNEL_TEXT % (i, c.node, c.path)
+                             for i, c in enumerate(self.channels)])
+        samplers = ",".join([_SAMPLER_TEXT % (c.input, c.interpolation, c.output)
+                             for c in self.channels])
+        return (f'{{"channels":[{channels}],"extras":{text_of(self.extras)},'
+                f'"name":{text_of(self.name)},"samplers":[{samplers}]}}')
+
+
+_CHANNEL_TEXT = '{"sampler":%d,"target":{"node":%d,"path":"%s"}}'
+_SAMPLER_TEXT = '{"input":%d,"interpolation":"%s","output":%d}'
+
+
+def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> Animation:
+    """The glTF animation of ``clip`` over nodes ``index`` (joint name -> node)."""
     tracks = [_keys(track) for track in clip.tracks]
     for keys in tracks:
         unknown = sorted(set(keys.joints) - index.keys())
@@ -51,21 +98,17 @@ def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> dict:
     rows = {path: _rows(_stored(path, [k.values for k in tracks if k.path == path]),
                         [k for k in tracks if k.path == path])
             for path in _PATH_ORDER}
-    channels_of = []  # (node, path order, path, times accessor, output accessor, interpolation)
+    channels = []
     for track, keys, (data, first, last) in zip(clip.tracks, tracks, times):
         count = len(keys.times)
         times_accessor = stage(data, count, "SCALAR", INPUT_VIEW, ([first], [last]))
         for joint in keys.joints:
             output = stage(next(rows[keys.path]), count, _ACCESSOR_TYPE[keys.path],
                            OUTPUT_VIEW, None)
-            channels_of.append((index[joint], _PATH_ORDER[keys.path], keys.path,
-                                times_accessor, output, track.interpolation))
-    channels_of.sort(key=lambda c: c[:2])
-    samplers = [{"input": c[3], "output": c[4], "interpolation": c[5]} for c in channels_of]
-    channels = [{"sampler": i, "target": {"node": c[0], "path": c[2]}}
-                for i, c in enumerate(channels_of)]
-    return {"name": clip.name, "samplers": samplers, "channels": channels,
-            "extras": thaw(clip.extras)}
+            channels.append(Channel(index[joint], keys.path, times_accessor, output,
+                                    track.interpolation))
+    channels.sort(key=lambda c: (c.node, _PATH_ORDER[c.path]))
+    return Animation(clip.name, tuple(channels), clip.extras)
 
 
 def _keys(track) -> _Keys:

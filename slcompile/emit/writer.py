@@ -8,8 +8,10 @@ accessors and animation object to the document.  Identical arrays among the last
 ``RECENT_ARRAYS`` written share one accessor.
 
 With ``spool=True`` the arrays and the JSON of accessors and animations go to temporary files
-as they are made, so that memory stays flat however many clips a file holds; :meth:`write`
-then streams the .glb (or .gltf) out.  Without it they are kept in memory for
+as they are made (their text written directly, :func:`accessor_text` and
+:meth:`~slcompile.emit.animation.Animation.json_text`: the json module would cost more than
+the rest of the writer), so that memory stays flat however many clips a file holds;
+:meth:`write` then streams the .glb (or .gltf) out.  Without it they are kept in memory for
 :meth:`result`.  Both give the same bytes: the JSON is compact with sorted keys (as
 :func:`json_text` writes it) and the pieces are spliced into it in the same order.
 """
@@ -22,12 +24,11 @@ import io
 import json
 import struct
 import tempfile
-from typing import Any, BinaryIO, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any, BinaryIO
 
-import numpy as np
-
-from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, animation_of
-from slcompile.emit.buffers import ALIGNMENT, FLOAT, bounds_of, pack
+from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, Bounds, animation_of
+from slcompile.emit.buffers import ALIGNMENT, FLOAT
 from slcompile.ir.pose import Clip, ClipError
 
 RECENT_ARRAYS = 65536
@@ -37,9 +38,29 @@ DATA_URI = "data:application/octet-stream;base64,"
 
 
 def json_text(value: Any) -> str:
-    """The glTF's JSON form: compact, sorted keys, no NaN, UTF-8 text as it is."""
+    """The glTF's JSON form: compact, sorted keys, no NaN, UTF-8 text as it is.  Frozen JSON
+    data (:func:`slcompile.ir.pose.freeze_json`: read-only mappings, tuples) is written as
+    the dicts and lists it stands for."""
     return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False,
-                      ensure_ascii=False)
+                      ensure_ascii=False, default=_as_dict)
+
+
+def _as_dict(value: Any) -> dict:
+    if isinstance(value, Mapping):
+        return dict(value)
+    raise TypeError(f"{type(value).__name__} cannot be written as JSON")
+
+
+def accessor_text(accessor: Mapping[str, Any]) -> str:
+    """``json_text`` of an animation accessor as :class:`GltfWriter` makes it, written
+    directly (a dictionary has hundreds of thousands; this is some times faster)."""
+    bounds = ""
+    if "min" in accessor:  # float32 values as floats: finite, written as json writes them
+        bounds = (f'"max":[{",".join(map(float.__repr__, accessor["max"]))}],'
+                  f'"min":[{",".join(map(float.__repr__, accessor["min"]))}],')
+    return (f'{{"bufferView":{accessor["bufferView"]},"byteOffset":{accessor["byteOffset"]},'
+            f'"componentType":{accessor["componentType"]},"count":{accessor["count"]},'
+            f'{bounds}"type":"{accessor["type"]}"}}')
 
 
 def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, str]]) -> str:
@@ -83,20 +104,23 @@ class _Store:
 
 
 class _Items:
-    """JSON objects of one top-level array: kept as objects, or as comma-joined text on disk."""
+    """JSON objects of one top-level array: kept as objects, or as comma-joined text on disk
+    (each item's ``json_text``, as ``text_of`` gives it)."""
 
-    def __init__(self, spool: bool) -> None:
+    def __init__(self, spool: bool, text_of: Callable[[Any], str]) -> None:
         self.objects: list[dict] | None = None if spool else []
         self.text = _Store(True) if spool else None
+        self.text_of = text_of
         self.count = 0
 
-    def extend(self, items: list[dict]) -> None:
+    def extend(self, items: list) -> None:
         if not items:
             return
         if self.objects is not None:
             self.objects.extend(items)
-        else:  # one dump for all: the list's text without its brackets
-            self.text.append((b"," if self.count else b"") + json_text(items)[1:-1].encode())
+        else:
+            self.text.append(((b"," if self.count else b"")
+                              + ",".join([self.text_of(item) for item in items]).encode()))
         self.count += len(items)
 
     def close(self) -> None:
@@ -118,10 +142,10 @@ class GltfWriter:
         self._views = {INPUT_VIEW: _Store(spool), OUTPUT_VIEW: _Store(spool)}
         self._view_number = {INPUT_VIEW: len(document["bufferViews"]),
                              OUTPUT_VIEW: len(document["bufferViews"]) + 1}
-        self._accessors = _Items(spool)
-        self._animations = _Items(spool)
+        self._accessors = _Items(spool, accessor_text)
+        self._animations = _Items(spool, lambda animation: animation.json_text(json_text))
         self._first = len(document["accessors"])
-        self._recent: dict[bytes, int] = {}
+        self._recent: dict[tuple, int] = {}
         self._names: set[str] = set()
 
     def __enter__(self) -> GltfWriter:
@@ -140,12 +164,13 @@ class GltfWriter:
         if clip.name in self._names:
             raise ClipError(f"clip name {clip.name!r} is used twice; names must be unique")
         staged: list[tuple[str, bytes, dict]] = []
-        staged_keys: dict[bytes, int] = {}
+        staged_keys: dict[tuple, int] = {}
         sizes = {view: store.size for view, store in self._views.items()}
 
-        def stage(data: bytes, count: int, accessor_type: str, view: str, bounds) -> int:
-            key = hashlib.blake2b(data, digest_size=16, person=view.encode()[:16]).digest() \
-                + accessor_type.encode() + bytes([bounds is not None])
+        def stage(data: bytes, count: int, accessor_type: str, view: str, bounds: Bounds
+                  ) -> int:
+            key = (view, accessor_type, bounds is not None,
+                   hashlib.blake2b(data, digest_size=16).digest())
             found = staged_keys.get(key, self._recent.get(key))
             if found is not None:
                 return found
@@ -161,14 +186,15 @@ class GltfWriter:
             return number
 
         animation = animation_of(clip, self._index, stage)
-        for view, padded, _ in staged:
-            self._views[view].append(padded)
+        for view, store in self._views.items():
+            store.append(b"".join([padded for at, padded, _ in staged if at == view]))
         self._accessors.extend([accessor for _, _, accessor in staged])
         for key, number in staged_keys.items():
             if len(self._recent) >= RECENT_ARRAYS:
                 del self._recent[next(iter(self._recent))]
             self._recent[key] = number
-        self._animations.extend([animation])
+        self._animations.extend([animation.as_json() if self._animations.objects is not None
+                                 else animation])
         self._names.add(clip.name)
 
     # --- the finished file -------------------------------------------------------------
