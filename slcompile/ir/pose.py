@@ -46,6 +46,11 @@ def _times(where: str, values: Iterable[float]) -> tuple[float, ...]:
 def _times_array(where: str, values: Iterable[float]) -> np.ndarray:
     """Key times checked: finite, from 0, strictly increasing (a new float64 array)."""
     times = _array(where, values, "times")
+    # at once: from 0 and strictly increasing (no NaN passes a comparison) to a finite last key
+    # means every key is finite; what fails is looked at again for the message
+    if times.ndim == 1 and len(times) and times[0] == 0.0 and math.isfinite(times[-1]) \
+            and (times[1:] > times[:-1]).all():
+        return times
     if times.ndim != 1 or len(times) == 0:
         raise ClipError(f"{where}: a track needs at least one key (times of shape (n,))")
     if not np.all(np.isfinite(times)):
@@ -67,7 +72,7 @@ def _vectors(where: str, values: Iterable[Iterable[float]], size: int, count: in
         raise ClipError(f"{where}: each value must be {size} numbers, got shape {vectors.shape}")
     if len(vectors) != count:
         raise ClipError(f"{where}: {len(vectors)} values for {count} times")
-    if not np.all(np.isfinite(vectors)):
+    if not np.isfinite(vectors).all():
         raise ClipError(f"{where}: values must be finite")
     return vectors, tuple(map(tuple, vectors.tolist()))
 
@@ -157,10 +162,14 @@ class JointKeys:
         if values.shape != (len(self.joints), len(times), width):
             raise ClipError(f"{where}: values must have shape (joints, times, {width}), got "
                             f"{values.shape}")
-        if not np.all(np.isfinite(values)):
+        if self.path == "rotation":  # unit norms (which no NaN or infinity has): finite too
+            fine = (np.abs(np.sqrt(np.einsum("...i,...i->...", values, values)) - 1)
+                    <= UNIT_TOLERANCE).all()
+        else:
+            fine = np.isfinite(values).all()
+        if not fine and not np.isfinite(values).all():
             raise ClipError(f"{where}: values must be finite")
-        if self.path == "rotation" and np.any(
-                np.abs(np.linalg.norm(values, axis=-1) - 1) > UNIT_TOLERANCE):
+        if not fine:
             raise ClipError(f"{where}: rotations must be unit quaternions (w, x, y, z)")
         if len(set(self.joints)) != len(self.joints):
             raise ClipError(f"{where}: a joint is listed twice")
@@ -233,16 +242,19 @@ def freeze_json(value: Any, where: str = "value") -> Any:
     lists and tuples become tuples, numpy scalars and arrays plain numbers and tuples.
     Raises ClipError for what JSON cannot hold (NaN, infinities, other types)."""
     kind = type(value)  # exact types first: the compiler freezes hundreds of thousands
-    if kind is str or kind is int or kind is bool or value is None:
+    if kind in _KEPT:
         return value
     if kind is float:
         if not math.isfinite(value):
             raise ClipError(f"{where}: {value} cannot be written as JSON")
         return value
+    if kind is list or kind is tuple:  # leaves kept without a call each
+        return tuple([v if type(v) in _KEPT else freeze_json(v, where) for v in value])
     if kind is dict or isinstance(value, Mapping):
         if not all(type(k) is str or isinstance(k, str) for k in value):
             raise ClipError(f"{where}: keys must be strings")
-        return MappingProxyType({k: freeze_json(v, where) for k, v in value.items()})
+        return MappingProxyType({k: v if type(v) in _KEPT else freeze_json(v, where)
+                                 for k, v in value.items()})
     if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):  # numpy
         value = value.tolist()
     if isinstance(value, (list, tuple)):
@@ -252,6 +264,10 @@ def freeze_json(value: Any, where: str = "value") -> Any:
     if isinstance(value, float):
         return freeze_json(float(value), where)
     raise ClipError(f"{where}: {type(value).__name__} cannot be written as JSON")
+
+
+_KEPT = frozenset({str, int, bool, type(None)})
+"""The exact types :func:`freeze_json` keeps as they are."""
 
 
 def _check_extras(where: str, extras: Mapping[str, Any], duration_s: float) -> None:
@@ -274,20 +290,31 @@ def _check_extras(where: str, extras: Mapping[str, Any], duration_s: float) -> N
         raise ClipError(f"{where}: extras 'segments' must be a list of segments")
     previous = 0.0
     for index, segment in enumerate(segments):
-        at = f"{where}: segments[{index}]"
-        if not isinstance(segment, Mapping) or not {"t0", "t1", "kind", "symbols"} <= set(segment):
-            raise ClipError(f"{at}: must map 't0', 't1', 'kind' and 'symbols'")
+        if not isinstance(segment, Mapping) or not segment.keys() >= _SEGMENT_KEYS:
+            raise ClipError(f"{where}: segments[{index}]: must map 't0', 't1', 'kind' and "
+                            "'symbols'")
         t0, t1 = segment["t0"], segment["t1"]
-        if not all(isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)
-                   for t in (t0, t1)):
-            raise ClipError(f"{at}: 't0' and 't1' must be finite numbers of seconds")
+        if not (_is_seconds(t0) and _is_seconds(t1)):
+            raise ClipError(f"{where}: segments[{index}]: 't0' and 't1' must be finite numbers "
+                            "of seconds")
         if not previous <= t0 <= t1 <= duration_s + 1e-9:
-            raise ClipError(f"{at}: needs {previous} <= t0 <= t1 <= the clip's duration "
-                            f"{duration_s}, got t0={t0}, t1={t1} (segments in time order)")
+            raise ClipError(f"{where}: segments[{index}]: needs {previous} <= t0 <= t1 <= the "
+                            f"clip's duration {duration_s}, got t0={t0}, t1={t1} (segments in "
+                            "time order)")
         previous = t0
         if segment["kind"] not in SEGMENT_KINDS:
-            raise ClipError(f"{at}: 'kind' must be one of {SEGMENT_KINDS}")
+            raise ClipError(f"{where}: segments[{index}]: 'kind' must be one of "
+                            f"{SEGMENT_KINDS}")
         symbols = segment["symbols"]
         if not isinstance(symbols, tuple) or not all(
                 isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in symbols):
-            raise ClipError(f"{at}: 'symbols' must be a list of symbol indices (int >= 0)")
+            raise ClipError(f"{where}: segments[{index}]: 'symbols' must be a list of symbol "
+                            "indices (int >= 0)")
+
+
+_SEGMENT_KEYS = frozenset({"t0", "t1", "kind", "symbols"})
+
+
+def _is_seconds(value: Any) -> bool:
+    """A number of seconds, in frozen extras (whose floats :func:`freeze_json` made finite)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
