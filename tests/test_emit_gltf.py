@@ -26,7 +26,7 @@ from slcompile.body import load_skeleton
 from slcompile.emit import GltfOutput, SkinnedMesh, bone_mesh, emit_gltf, write_glb, write_gltf
 from slcompile.emit.buffers import FLOAT, UNSIGNED_BYTE, BufferBuilder
 from slcompile.emit.gltf import exact_weights
-from slcompile.ir.pose import Clip, ClipError, Track, TranslationTrack
+from slcompile.ir.pose import Clip, ClipError, JointKeys, Track, TranslationTrack
 
 SKELETON = load_skeleton()
 IDENTITY_WXYZ = (1.0, 0.0, 0.0, 0.0)
@@ -419,6 +419,31 @@ def _track(**changes):
 def test_tracks_refuse_what_the_contract_forbids(changes, message):
     with pytest.raises(ClipError, match=message):
         _track(**changes)
+
+
+IDENTITY_ROWS = np.tile(IDENTITY_WXYZ, (2, 2, 1))
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"times_s": (0.1, 1.0)}, "first key must be at time 0"),
+    ({"times_s": (0.0, 0.0)}, "strictly increase"),
+    ({"times_s": (0.0, math.nan)}, "finite"),
+    ({"times_s": (0.0, math.inf)}, "finite"),
+    ({"times_s": (0.0, math.inf, math.inf), "values": np.tile(IDENTITY_WXYZ, (2, 3, 1))},
+     "finite"),
+    ({"times_s": ()}, "at least one key"),
+    ({"values": IDENTITY_ROWS[:, :1]}, "shape"),
+    ({"values": IDENTITY_ROWS * math.nan}, "finite"),
+    ({"values": IDENTITY_ROWS * 1.01}, "unit quaternions"),
+    ({"values": np.full((2, 2, 3), math.inf), "path": "translation"}, "finite"),
+    ({"path": "scale"}, "rotation or translation"),
+    ({"joints": ("r_elbow", "r_elbow")}, "listed twice"),
+])
+def test_joint_keys_refuse_what_the_contract_forbids(changes, message):
+    fields = {"joints": ("r_elbow", "r_wrist"), "times_s": (0.0, 1.0),
+              "values": IDENTITY_ROWS} | changes
+    with pytest.raises(ClipError, match=message):
+        JointKeys(**fields)
 
 
 @pytest.mark.parametrize("extras, message", [
