@@ -145,20 +145,20 @@ def _stored(path: str, values: list[np.ndarray]) -> bytes:
         return b""
     if path == "translation":
         return np.concatenate([v.reshape(-1, 3) for v in values]).astype("<f4").tobytes()
-    # by component (w, x, y, z: rows of keys end to end): numpy's sums along a last axis of 4
-    # cost ~20 ns a key, these ~1 ns; they add left to right, as np.linalg.norm and np.sum do
-    w, x, y, z = np.concatenate([v.transpose(2, 0, 1).reshape(4, -1) for v in values], axis=1)
-    norm = np.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    # by component (w, x, y, z: rows of keys end to end), summed over the components one
+    # after another: numpy's sums along a last axis of 4 cost ~20 ns a key, these ~1 ns; they
+    # add left to right, as np.linalg.norm and np.sum along that axis do (the same bits)
+    q = np.concatenate([v.transpose(2, 0, 1).reshape(4, -1) for v in values], axis=1)
+    q /= np.sqrt((q * q).sum(axis=0))
     lengths = np.repeat([v.shape[1] for v in values], [v.shape[0] for v in values])
     starts = np.cumsum(lengths) - lengths
-    flips = np.zeros(len(w), bool)
-    flips[1:] = w[1:] * w[:-1] + x[1:] * x[:-1] + y[1:] * y[:-1] + z[1:] * z[:-1] < 0
+    flips = np.zeros(q.shape[1], bool)
+    flips[1:] = (q[:, 1:] * q[:, :-1]).sum(axis=0) < 0
     flips[starts] = False  # a row's first key keeps its sign
     odd = np.logical_xor.accumulate(flips)  # flips so far; within a row, since its start:
     odd ^= np.repeat(odd[starts], lengths)
-    stored = np.empty((len(w), 4), "<f4")
-    stored[:, 0], stored[:, 1], stored[:, 2], stored[:, 3] = x, y, z, w
+    stored = np.empty((q.shape[1], 4), "<f4")
+    stored[:, :3], stored[:, 3] = q[1:].T, q[0]  # (x, y, z, w)
     stored[odd] *= -1  # exact: the negated rotation, the same one
     return stored.tobytes()
 
