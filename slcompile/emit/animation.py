@@ -73,7 +73,7 @@ class Animation(NamedTuple):
     def json_text(self, text_of: Callable[[Any], str]) -> str:
         """``text_of(self.as_json())`` (``text_of`` being the writer's JSON form: compact,
         sorted keys), with the samplers and channels written directly: a dictionary has
-        hundreds of thousands of them, and this is some times faster than the json module.
+        hundreds of thousands of them, and this is several times faster than the json module.
         Paths and interpolations are from fixed sets of plain words (no escaping)."""
         channels = ",".join([_CHANNEL_TEXT % (i, c.node, c.path)
                              for i, c in enumerate(self.channels)])
@@ -145,9 +145,9 @@ def _stored(path: str, values: list[np.ndarray]) -> bytes:
         return b""
     if path == "translation":
         return np.concatenate([v.reshape(-1, 3) for v in values]).astype("<f4").tobytes()
-    # by component (w, x, y, z: rows of keys end to end), summed over the components one
-    # after another: numpy's sums along a last axis of 4 cost ~20 ns a key, these ~1 ns; they
-    # add left to right, as np.linalg.norm and np.sum along that axis do (the same bits)
+    # as one (4, n) array, w, x, y, z each a row (the rows of keys end to end): sums over its
+    # first axis cost ~1 ns a key where sums along a last axis of 4 cost ~20; both add the
+    # components left to right, so these are the bits np.linalg.norm and np.sum would give
     q = np.concatenate([v.transpose(2, 0, 1).reshape(4, -1) for v in values], axis=1)
     q /= np.sqrt((q * q).sum(axis=0))
     lengths = np.repeat([v.shape[1] for v in values], [v.shape[0] for v in values])

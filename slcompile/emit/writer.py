@@ -53,7 +53,7 @@ def _as_dict(value: Any) -> dict:
 
 def accessor_text(accessor: Mapping[str, Any]) -> str:
     """``json_text`` of an animation accessor as :class:`GltfWriter` makes it, written
-    directly (a dictionary has hundreds of thousands; this is some times faster)."""
+    directly (a dictionary has hundreds of thousands; this is several times faster)."""
     bounds = ""
     if "min" in accessor:  # float32 values as floats: finite, written as json writes them
         bounds = (f'"max":[{",".join(map(float.__repr__, accessor["max"]))}],'
