@@ -81,7 +81,9 @@ class _Store:
     """Bytes appended in order, in memory or in a temporary file."""
 
     def __init__(self, spool: bool) -> None:
-        self.file: BinaryIO = tempfile.TemporaryFile() if spool else io.BytesIO()
+        # a large buffer: a clip appends a few small pieces, each would be a system call
+        self.file: BinaryIO = tempfile.TemporaryFile(buffering=COPY_BYTES) if spool \
+            else io.BytesIO()
         self.size = 0
 
     def append(self, data: bytes) -> None:
