@@ -21,9 +21,9 @@ Depends on no stage: joint names are checked against a skeleton by the emitter.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -290,26 +290,22 @@ def _check_extras(where: str, extras: Mapping[str, Any], duration_s: float) -> N
         raise ClipError(f"{where}: extras 'segments' must be a list of segments")
     previous = 0.0
     for index, segment in enumerate(segments):
+        at = f"{where}: segments[{index}]"
         if not isinstance(segment, Mapping) or not segment.keys() >= _SEGMENT_KEYS:
-            raise ClipError(f"{where}: segments[{index}]: must map 't0', 't1', 'kind' and "
-                            "'symbols'")
+            raise ClipError(f"{at}: must map 't0', 't1', 'kind' and 'symbols'")
         t0, t1 = segment["t0"], segment["t1"]
         if not (_is_seconds(t0) and _is_seconds(t1)):
-            raise ClipError(f"{where}: segments[{index}]: 't0' and 't1' must be finite numbers "
-                            "of seconds")
+            raise ClipError(f"{at}: 't0' and 't1' must be finite numbers of seconds")
         if not previous <= t0 <= t1 <= duration_s + 1e-9:
-            raise ClipError(f"{where}: segments[{index}]: needs {previous} <= t0 <= t1 <= the "
-                            f"clip's duration {duration_s}, got t0={t0}, t1={t1} (segments in "
-                            "time order)")
+            raise ClipError(f"{at}: needs {previous} <= t0 <= t1 <= the clip's duration "
+                            f"{duration_s}, got t0={t0}, t1={t1} (segments in time order)")
         previous = t0
         if segment["kind"] not in SEGMENT_KINDS:
-            raise ClipError(f"{where}: segments[{index}]: 'kind' must be one of "
-                            f"{SEGMENT_KINDS}")
+            raise ClipError(f"{at}: 'kind' must be one of {SEGMENT_KINDS}")
         symbols = segment["symbols"]
         if not isinstance(symbols, tuple) or not all(
                 isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in symbols):
-            raise ClipError(f"{where}: segments[{index}]: 'symbols' must be a list of symbol "
-                            "indices (int >= 0)")
+            raise ClipError(f"{at}: 'symbols' must be a list of symbol indices (int >= 0)")
 
 
 _SEGMENT_KEYS = frozenset({"t0", "t1", "kind", "symbols"})
