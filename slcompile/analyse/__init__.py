@@ -80,8 +80,8 @@ def analyse(sign: Sign, *, left_handed: bool = False, entry: int | None = None,
         found.append(errors.warning(
             "SW307", f"{symbol.key} ({symbol.info.iswa_name}) is not realised in the animation",
             symbol.span, "the lexicon has no reading for this symbol here", entry))
-    refinements = tuple((s.key, *found_refinement) for s in sign.sequence
-                        if (found_refinement := templates.refinement(s.key)) is not None)
+    refinements = tuple((key, *found_refinement) for key in sign.sequence_keys
+                        if (found_refinement := templates.refinement(key)) is not None)
     timelines = _refine(timelines, refinements, sites, symbols, frame, settings, left_handed)
     return Reading(timelines=tuple(timelines), dynamics=dynamics,
                    lane_shift=LANE_SHIFT[sign.box], refinements=refinements,

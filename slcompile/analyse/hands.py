@@ -127,7 +127,7 @@ def assign_hands(sign: Sign, symbols: tuple[Symbol, ...], left_handed: bool, ent
             continue
         confirmed = side.other in arrows_for  # an arrow moves the hand not written
         if confirmed and not _apart(*one_half):  # stacked: the prefix lists the dominant first
-            prefix = [s.key for s in sign.sequence]
+            prefix = sign.sequence_keys
             first, second = sorted(one_half, key=lambda h: (
                 prefix.index(h.symbol.key) if h.symbol.key in prefix else len(prefix), h.index))
             dominant, other = (first, second) if not left_handed else (second, first)
@@ -182,7 +182,7 @@ def _balance(sign: Sign, by_side: dict[Side, list[HandSymbol]]) -> dict[Side, li
 def _prefix_shapes_between(sign: Sign, key: str) -> bool:
     """The temporal prefix lists another hand shape between the first two places of ``key``:
     the copies are one hand's shapes in turn (fingerspelling), not two hands' at once."""
-    prefix = [s.key for s in sign.sequence]
+    prefix = sign.sequence_keys
     places = [i for i, k in enumerate(prefix) if k == key]
     return len(places) >= 2 and any(
         "S100" <= k[:4] <= "S204" for k in prefix[places[0] + 1:places[1]])
@@ -229,12 +229,12 @@ def prefix_positions(sign: Sign, indices: list[int]) -> list[int] | None:
     """Where each of the symbols ``indices`` (in the order given) stands in the temporal
     prefix: the k-th symbol of a key takes that key's k-th place.  None when the prefix does
     not list them all."""
-    prefix = [s.key for s in sign.sequence]
-    symbols = sign.symbols  # built at each access
+    prefix = sign.sequence_keys
+    keys = sign.symbol_keys
     seen: dict[str, int] = {}
     found = []
     for index in indices:
-        key = symbols[index].key
+        key = keys[index]
         places = [i for i, k in enumerate(prefix) if k == key]
         k = seen.get(key, 0)
         if k >= len(places):
@@ -270,7 +270,7 @@ def _apart(a: HandSymbol, b: HandSymbol) -> bool:
 def _prefix_moves_between(sign: Sign, hands: list[HandSymbol]) -> bool:
     """The temporal prefix lists a movement or contact between the two hand symbols (a copy
     of one shape takes that key's places in turn: ARIZONA's A, touch, down, arc, A)."""
-    prefix = [s.key for s in sign.sequence]
+    prefix = sign.sequence_keys
     where = prefix_positions(sign, [h.index for h in hands])
     if where is None or len(where) != 2:
         return False

@@ -137,36 +137,46 @@ class Sign(NamedTuple):
     def sequence(self) -> tuple[SequenceSymbol, ...]:
         """The temporal prefix, in order; empty when the sign has none."""
         keys = self.prefix_keys
-        return tuple(
-            SequenceSymbol(keys[i : i + 6], self._prefix_span(i // 6)) for i in range(0, len(keys), 6)
-        )
+        spans = self._spans(len(keys) // 6, prefix=True)
+        return tuple(SequenceSymbol(keys[i * 6 : i * 6 + 6], span) for i, span in enumerate(spans))
 
     @property
     def symbols(self) -> tuple[Symbol, ...]:
-        """The spatial symbols, in writing order (earlier ones are drawn underneath)."""
+        """The spatial symbols, in writing order (earlier ones are drawn underneath).  Built at
+        each access: a reader that looks at them often takes the tuple once."""
         text = self.spatial_text
+        spans = self._spans(len(text) // 13, prefix=False)
         return tuple(
-            Symbol(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]),
-                   self._symbol_span(i // 13))
-            for i in range(0, len(text), 13)
+            Symbol(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]), span)
+            for i, span in zip(range(0, len(text), 13), spans)
         )
 
-    def _prefix_span(self, index: int) -> Span:
-        layout = self.layout
-        if isinstance(layout, ElementSpans):
-            return layout.prefix[index]
-        start = self.span.start + 1 + index * layout.prefix_step
-        return Span(start, start + layout.prefix_step, self.span.line,
-                    self.span.column + (start - self.span.start))
+    @property
+    def sequence_keys(self) -> tuple[str, ...]:
+        """The keys of :attr:`sequence` alone (no spans built)."""
+        keys = self.prefix_keys
+        return tuple(keys[i : i + 6] for i in range(0, len(keys), 6))
 
-    def _symbol_span(self, index: int) -> Span:
+    @property
+    def symbol_keys(self) -> tuple[str, ...]:
+        """The keys of :attr:`symbols` alone (no symbols built)."""
+        text = self.spatial_text
+        return tuple(text[i : i + 6] for i in range(0, len(text), 13))
+
+    def _spans(self, count: int, *, prefix: bool) -> tuple[Span, ...] | list[Span]:
+        """Spans of the ``count`` prefix symbols (``prefix``) or spatial symbols, in order."""
         layout = self.layout
         if isinstance(layout, ElementSpans):
-            return layout.symbols[index]
-        prefix = 1 + len(self.prefix_keys) // 6 * layout.prefix_step if self.prefix_keys else 0
-        start = self.span.start + prefix + layout.box_width + index * layout.spatial_step
-        return Span(start, start + layout.spatial_step, self.span.line,
-                    self.span.column + (start - self.span.start))
+            return layout.prefix if prefix else layout.symbols
+        sign_start, line, column = self.span.start, self.span.line, self.span.column
+        if prefix:
+            first, step = sign_start + 1, layout.prefix_step
+        else:
+            before = 1 + len(self.prefix_keys) // 6 * layout.prefix_step if self.prefix_keys \
+                else 0
+            first, step = sign_start + before + layout.box_width, layout.spatial_step
+        return [Span(start, start + step, line, column + (start - sign_start))
+                for start in range(first, first + count * step, step)]
 
     def box_span(self) -> Span:
         """Span of the box marker and maximum coordinate (the whole sign element for XML)."""

@@ -15,7 +15,7 @@ from slcompile.analyse.placement import side_of_touch
 from slcompile.ir.phonology import (Articulator, Contact, HandConfiguration, Reading, Segment,
                                     Side)
 from slcompile.ir.plan import FacePose, HandKey, HandPhase, Phase, Plan, Stroke
-from slcompile.ir.sign import Sign
+from slcompile.ir.sign import Sign, Symbol
 from slcompile.syntax.fsw import compose_sign
 from slcompile.lexicon.handshapes import load_handshapes
 from slcompile.lexicon.nonmanual import Dynamic, NonManualPose, load_nonmanual
@@ -67,13 +67,14 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
             entry: str | int | None = None) -> Plan:
     """The plan built from the reading's timelines."""
     steps = 1 + max((s.step for _, segments in reading.timelines for s in segments), default=0)
+    symbols = sign.symbols  # built at each access: once here for every hand
     per_side: dict[str, list[HandPhase]] = {}
     for side in (Side.RIGHT, Side.LEFT):
         segments = reading.timeline(side.articulator)
         if segments:
-            per_side[side.value] = _hand_phases(sign, segments, steps, reading.left_handed)
+            per_side[side.value] = _hand_phases(symbols, segments, steps, reading.left_handed)
     per_side = _contacts_between_hands(per_side)
-    faces = _face_poses(sign, reading, steps)
+    faces = _face_poses(reading, steps)
     phases = []
     for step in range(steps):
         hands = tuple((side, phases_[step]) for side, phases_ in per_side.items())
@@ -81,17 +82,17 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
             f.pulses for f in faces.get(step, ()))
         phases.append(Phase(kind="move" if moving else "hold", hands=hands,
                             face=tuple(faces.get(step, ()))))
-    speed, tense = _dynamics(sign, reading)
+    speed, tense = _dynamics(symbols, reading)
     return Plan(name=name, source=compose_sign(sign), phases=tuple(phases), gloss=gloss, entry=entry,
                 speed=speed, tense=tense, hands=tuple(per_side))
 
 
 # --- hands -----------------------------------------------------------------------------------
 
-def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
+def _hand_phases(written: tuple[Symbol, ...], segments: tuple[Segment, ...], steps: int,
                  left_handed: bool = False) -> list[HandPhase]:
     """One HandPhase per step: holds place the hand, moves carry it along a stroke, steps
-    where the hand does nothing keep it where it is."""
+    where the hand does nothing keep it where it is (``written``: the sign's symbols)."""
     sites = load_sites()
     by_step: dict[int, list[Segment]] = {}
     for segment in segments:
@@ -100,7 +101,7 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
     assert first.hand is not None and first.location is not None
     config = first.hand
     site, offset = _site_offset(first.location.site, first.location.target, sites)
-    key = _key(config, site, offset, _touched(sign, first, left_handed))
+    key = _key(config, site, offset, _touched(written, first, left_handed))
     phases: list[HandPhase] = []
     for step in range(steps):
         here = by_step.get(step, [])
@@ -109,7 +110,6 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
         symbols = tuple(sorted({i for s in here for i in s.symbols}))
         if moves:
             upcoming = _next_config(segments, step) or config
-            written = sign.symbols
             strokes = [stroke_of(m.movement, written[m.movement.symbols[0]]) for m in moves]
             stroke = _combine(strokes)
             end = tuple(a + b for a, b in zip(key.offset, stroke.path[-1])) \
@@ -125,12 +125,13 @@ def _hand_phases(sign: Sign, segments: tuple[Segment, ...], steps: int,
                 site, offset = _site_offset(hold.location.site, hold.location.target, sites)
             else:
                 site, offset = key.site, key.offset
-            key = _key(config, site, offset, _touched(sign, hold, left_handed))
+            key = _key(config, site, offset, _touched(written, hold, left_handed))
         phases.append(HandPhase(key=key, symbols=symbols))
     return phases
 
 
-def _touched(sign: Sign, segment: Segment, left_handed: bool = False) -> Contact | None:
+def _touched(symbols: tuple[Symbol, ...], segment: Segment,
+             left_handed: bool = False) -> Contact | None:
     """The segment's contact, touching the side of a middle face site from the side of the
     head its hand is written on (:func:`slcompile.analyse.placement.side_of_touch`; the other
     side for a left-handed signer, whose sign is the mirror image) where the body has that
@@ -138,7 +139,6 @@ def _touched(sign: Sign, segment: Segment, left_handed: bool = False) -> Contact
     contact = segment.contact
     if contact is None:
         return None
-    symbols = sign.symbols
     hands = [symbols[i] for i in segment.symbols if symbols[i].kind == "hand"]
     if not hands:
         return contact
@@ -232,7 +232,7 @@ def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
 
 # --- face, head, torso -----------------------------------------------------------------------
 
-def _face_poses(sign: Sign, reading: Reading, steps: int) -> dict[int, list[FacePose]]:
+def _face_poses(reading: Reading, steps: int) -> dict[int, list[FacePose]]:
     lexicon = load_nonmanual()
     found: dict[int, list[FacePose]] = {}
     for articulator in FACE_ARTICULATORS:
@@ -252,10 +252,9 @@ def _face_poses(sign: Sign, reading: Reading, steps: int) -> dict[int, list[Face
     return found
 
 
-def _dynamics(sign: Sign, reading: Reading) -> tuple[float, bool]:
+def _dynamics(symbols: tuple[Symbol, ...], reading: Reading) -> tuple[float, bool]:
     lexicon = load_nonmanual()
     speed, tense = 1.0, reading.dynamics.tense
-    symbols = sign.symbols
     for index in reading.dynamics.symbols:
         symbol = symbols[index]
         entry = lexicon.get(symbol.base)
