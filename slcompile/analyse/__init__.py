@@ -184,9 +184,8 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
                                 symbols=(attached.index,)))
         step += 1
     if end is not None or contact_at_end or moves:
-        final = end or start
-        end_config = configure(final)
-        end_location = place(final) if end is not None else None
+        end_config = configure(end) if end is not None else config
+        end_location = place(end) if end is not None else None
         symbols = ((end.index,) if end else ()) + tuple(c.index for c in contact_at_end)
         last_contact = contact_of(contact_at_end)
         if last_contact is not None:

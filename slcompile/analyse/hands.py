@@ -66,25 +66,28 @@ def direction_on(plane: str, angle: int) -> Vec3:
 
 def configuration(index: int, symbol: Symbol, side: Side,
                   side_view_palm: str = "midline") -> HandConfiguration:
-    plane = "wall" if symbol.fill < 3 else "floor"
-    facing = FACINGS[symbol.fill % 3]
-    angle = page_angle(symbol.rotation)
+    fill, rotation, base = symbol.fill, symbol.rotation, symbol.base
+    plane = "wall" if fill < 3 else "floor"
+    facing = FACINGS[fill % 3]
+    angle = page_angle(rotation)
     fingers = direction_on(plane, angle)
     normal, palm = _palm(plane, facing, fingers, side, side_view_palm == "outward")
-    return HandConfiguration(handshape=symbol.base, plane=plane, facing=facing, palm=palm,
+    return HandConfiguration(handshape=base, plane=plane, facing=facing, palm=palm,
                              palm_normal=normal, finger_angle=angle, finger_direction=fingers,
-                             mirrored=symbol.rotation >= 8, symbol=index,
-                             fingers=finger_configuration(symbol.base))
+                             mirrored=rotation >= 8, symbol=index,
+                             fingers=finger_configuration(base))
 
 
 def finger_configuration(base: str) -> tuple[tuple[str, tuple[float, ...]], ...]:
     """The handshape lexicon's finger and thumb angles of a hand base."""
     shape = load_handshapes()[base]
-    thumb = shape.thumb
-    return tuple((name, (pose.mcp, pose.pip, pose.dip, pose.spread)) for name, pose in (
-        ("index", shape.index), ("middle", shape.middle), ("ring", shape.ring),
-        ("pinky", shape.pinky))) + (
-        ("thumb", (thumb.cmc_flex, thumb.cmc_abd, thumb.cmc_rot, thumb.mcp, thumb.ip)),)
+    index, middle, ring, pinky, thumb = (shape.index, shape.middle, shape.ring, shape.pinky,
+                                         shape.thumb)
+    return (("index", (index.mcp, index.pip, index.dip, index.spread)),
+            ("middle", (middle.mcp, middle.pip, middle.dip, middle.spread)),
+            ("ring", (ring.mcp, ring.pip, ring.dip, ring.spread)),
+            ("pinky", (pinky.mcp, pinky.pip, pinky.dip, pinky.spread)),
+            ("thumb", (thumb.cmc_flex, thumb.cmc_abd, thumb.cmc_rot, thumb.mcp, thumb.ip)))
 
 
 def _palm(plane: str, facing: str, fingers: Vec3, side: Side,

@@ -185,8 +185,8 @@ def at_named_site(location: Location, name: str, symbol: Symbol, frame: Frame,
 
 
 def _nearest_site(page: tuple[float, float], sites: Mapping[str, Site]) -> Site:
-    candidates = [s for s in sites.values() if s.on_page and s.name != "neutral"]
-    return min(candidates, key=lambda s: math.dist(s.page, page))
+    return min((s for s in sites.values() if s.page is not None and s.name != "neutral"),
+               key=lambda s: math.dist(s.page, page))
 
 
 OWN_SHOULDER = {"right": "r_shoulder", "left": "l_shoulder"}

@@ -51,18 +51,20 @@ class Symbol(NamedTuple):
     def info(self) -> Base:
         return iswa2010().base(self.key)
 
+    # kind, size and centre are read many times a sign: straight from the table's mappings
+
     @property
     def kind(self) -> str:
         """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
-        return self.info.kind
+        return iswa2010().bases[self.key[:4]].group.kind
 
     @property
     def size(self) -> tuple[int, int]:
-        return iswa2010().size(self.key)
+        return iswa2010().sizes[self.key]
 
     @property
     def centre(self) -> tuple[float, float]:
-        width, height = self.size
+        width, height = iswa2010().sizes[self.key]
         return (self.x + width / 2, self.y + height / 2)
 
 
