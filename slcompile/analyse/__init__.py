@@ -166,7 +166,8 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
     # circle, where it is written (a shape written below the circle is below the chin), in
     # open space where the hand is (shapes drawn apart only to be legible)
     middles = ordered[1:-1]
-    moves_before = hand_rules.between_moves(sign, ordered, [m.index for m in moves])
+    moves_before = hand_rules.between_moves(sign, ordered, [m.index for m in moves]) \
+        if middles else []
     for done in range(len(moves) + 1):
         for middle, before in zip(middles, moves_before):
             if before == done:

@@ -148,10 +148,10 @@ class Sign(NamedTuple):
         each access: a reader that looks at them often takes the tuple once."""
         text = self.spatial_text
         spans = self._spans(len(text) // 13, prefix=False)
-        return tuple(
+        return tuple([
             Symbol(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]), span)
             for i, span in zip(range(0, len(text), 13), spans)
-        )
+        ])
 
     @property
     def sequence_keys(self) -> tuple[str, ...]:

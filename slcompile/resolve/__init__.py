@@ -172,8 +172,8 @@ def _site_offset(site: str, target, sites) -> tuple[str, tuple[float, float, flo
         return "neutral", (0.0, 0.0, 0.0)
     if target is None:
         return site, (0.0, 0.0, 0.0)
-    origin = sites[site].position
-    return site, tuple(round(t - o, 6) for t, o in zip(target, origin))
+    (x, y, z), (origin_x, origin_y, origin_z) = target, sites[site].position
+    return site, (round(x - origin_x, 6), round(y - origin_y, 6), round(z - origin_z, 6))
 
 
 def _key(config: HandConfiguration, site: str, offset, contact) -> HandKey:
@@ -235,8 +235,9 @@ def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
 def _face_poses(reading: Reading, steps: int) -> dict[int, list[FacePose]]:
     lexicon = load_nonmanual()
     found: dict[int, list[FacePose]] = {}
+    timelines = dict(reading.timelines)  # one look-up per articulator, not a scan
     for articulator in FACE_ARTICULATORS:
-        for segment in reading.timeline(articulator):
+        for segment in timelines.get(articulator, ()):
             if segment.nonmanual is None:
                 continue
             key = segment.nonmanual.key
