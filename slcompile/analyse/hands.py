@@ -107,7 +107,8 @@ def _palm(plane: str, facing: str, fingers: Vec3, side: Side,
         normal = tuple(-v for v in normal)
     names = {1.0: "to the signer's left", -1.0: "to the signer's right"}
     name = names.get(round(normal[0]), "up" if normal[1] > 0.5 else "down")
-    return tuple(round(v, 12) + 0.0 for v in normal), name
+    x, y, z = normal
+    return (round(x, 12) + 0.0, round(y, 12) + 0.0, round(z, 12) + 0.0), name
 
 
 def _cross(a: Vec3, b: Vec3) -> Vec3:

@@ -115,16 +115,16 @@ def written_point(symbol: Symbol, frame: Frame) -> WrittenPoint:
     its edge nearest the circle, at its own centre across; a hand beside the circle is at its
     edge nearest the circle, at its own height.  Elsewhere, its centre.  The symbol's centre
     goes with the point, for the side of the circle it is written on."""
-    centre_x, centre_y = symbol.centre
+    centre = centre_x, centre_y = symbol.centre
     if frame.kind != "head":
-        return WrittenPoint(centre_x, centre_y, symbol.centre)
-    frame = near_head(frame, symbol.centre)
+        return WrittenPoint(centre_x, centre_y, centre)
+    frame = near_head(frame, centre)
     width, height = symbol.size
     nearest_x = min(max(frame.origin[0], symbol.x), symbol.x + width)
     nearest_y = min(max(frame.origin[1], symbol.y), symbol.y + height)
     overlaps = symbol.x < frame.circle[1] and symbol.x + width > frame.circle[0]
     point = (centre_x, nearest_y) if overlaps else (nearest_x, centre_y)
-    return WrittenPoint(*point, symbol.centre)
+    return WrittenPoint(*point, centre)
 
 
 def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],

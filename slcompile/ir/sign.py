@@ -18,12 +18,24 @@ from slcompile.ir.symbols import HEX, Base, iswa2010
 
 
 class Symbol(NamedTuple):
-    """A symbol placed in a sign box: FSW ``key`` and the ``x, y`` of its top-left corner."""
+    """A symbol placed in a sign box: FSW ``key`` and the ``x, y`` of its top-left corner, with
+    its ``kind`` and ``size`` from the ISWA 2010 table (the reading asks for them many times a
+    sign: :meth:`placed` looks them up once)."""
 
     key: str
     x: int
     y: int
     span: Span
+    kind: str
+    """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
+    size: tuple[int, int]
+    """Width and height in FSW units."""
+
+    @classmethod
+    def placed(cls, key: str, x: int, y: int, span: Span) -> Symbol:
+        """The symbol of a valid ``key`` at ``x, y``."""
+        table = iswa2010()
+        return cls(key, x, y, span, table.bases[key[:4]].group.kind, table.sizes[key])
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Symbol) and self[:3] == other[:3]
@@ -51,20 +63,9 @@ class Symbol(NamedTuple):
     def info(self) -> Base:
         return iswa2010().base(self.key)
 
-    # kind, size and centre are read many times a sign: straight from the table's mappings
-
-    @property
-    def kind(self) -> str:
-        """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
-        return iswa2010().bases[self.key[:4]].group.kind
-
-    @property
-    def size(self) -> tuple[int, int]:
-        return iswa2010().sizes[self.key]
-
     @property
     def centre(self) -> tuple[float, float]:
-        width, height = iswa2010().sizes[self.key]
+        width, height = self.size
         return (self.x + width / 2, self.y + height / 2)
 
 
@@ -146,12 +147,17 @@ class Sign(NamedTuple):
     def symbols(self) -> tuple[Symbol, ...]:
         """The spatial symbols, in writing order (earlier ones are drawn underneath).  Built at
         each access: a reader that looks at them often takes the tuple once."""
+        placements = self.placements
+        spans = self._spans(len(placements), prefix=False)
+        return tuple([Symbol.placed(key, x, y, span)
+                      for (key, x, y), span in zip(placements, spans)])
+
+    @property
+    def placements(self) -> tuple[tuple[str, int, int], ...]:
+        """``(key, x, y)`` of each of :attr:`symbols` alone (no spans, no table look-ups)."""
         text = self.spatial_text
-        spans = self._spans(len(text) // 13, prefix=False)
-        return tuple([
-            Symbol(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]), span)
-            for i, span in zip(range(0, len(text), 13), spans)
-        ])
+        return tuple([(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]))
+                      for i in range(0, len(text), 13)])
 
     @property
     def sequence_keys(self) -> tuple[str, ...]:

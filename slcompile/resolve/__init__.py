@@ -235,9 +235,8 @@ def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
 def _face_poses(reading: Reading, steps: int) -> dict[int, list[FacePose]]:
     lexicon = load_nonmanual()
     found: dict[int, list[FacePose]] = {}
-    timelines = dict(reading.timelines)  # one look-up per articulator, not a scan
     for articulator in FACE_ARTICULATORS:
-        for segment in timelines.get(articulator, ()):
+        for segment in reading.timeline(articulator):
             if segment.nonmanual is None:
                 continue
             key = segment.nonmanual.key

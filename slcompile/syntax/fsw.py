@@ -207,7 +207,7 @@ def parse_text(text: str, start: int, line: int, column: int,
         punct = grammar().punctuation.fullmatch(body)
         if punct is not None:
             key, x, y = punct.groups()
-            items.append(Punctuation(Symbol(key, int(x), int(y), span._replace(
+            items.append(Punctuation(Symbol.placed(key, int(x), int(y), span._replace(
                 end=span.start + len(body)))))
             continue
         if body.startswith("S"):

@@ -6,6 +6,7 @@ from __future__ import annotations
 from slcompile import errors
 from slcompile.errors import Diagnostic
 from slcompile.ir.sign import Document, Sign
+from slcompile.ir.symbols import iswa2010
 
 
 def lint(document: Document) -> Document:
@@ -22,11 +23,12 @@ def lint(document: Document) -> Document:
 def lint_sign(sign: Sign, entry: int | None = None) -> list[Diagnostic]:
     """SW105: the maximum coordinate should be the bottom-right corner of the symbols' bounding
     box (draft-10 §1.3.2.2); layout and centring rely on it."""
-    symbols = sign.symbols
-    if not symbols:
+    placements = sign.placements
+    if not placements:
         return []
-    max_x = max(s.x + s.size[0] for s in symbols)
-    max_y = max(s.y + s.size[1] for s in symbols)
+    sizes = iswa2010().sizes
+    max_x = max(x + sizes[key][0] for key, x, _ in placements)
+    max_y = max(y + sizes[key][1] for key, _, y in placements)
     if (max_x, max_y) == (sign.max_x, sign.max_y):
         return []
     return [errors.warning(

@@ -122,7 +122,7 @@ def _read_token(token: str, span: Span, entry: int, diagnostics: list[Diagnostic
     if _PUNCT_RE.fullmatch(token):
         key = key_from_code(ord(token[0]))
         x, y = (ord(c) - NUMBER_FIRST + 250 for c in token[1:])
-        return Punctuation(Symbol(key, x, y, span))
+        return Punctuation(Symbol.placed(key, x, y, span))
     if _SIGN_RE.fullmatch(token):
         found = fsw.parse_sign(fsw_from_swu(token), span.start, span.line, span.column, entry)
         if found.sign is not None:

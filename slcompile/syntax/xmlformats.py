@@ -245,4 +245,4 @@ def make_punctuation(key: str, x: int, y: int, span: Span, entry: int | None,
             "SW103", f"{key} is not punctuation", span,
             "only punctuation (S387-S38b) stands alone between signs", entry))
         return None
-    return Punctuation(Symbol(key, x, y, span))
+    return Punctuation(Symbol.placed(key, x, y, span))
