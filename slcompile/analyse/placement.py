@@ -185,8 +185,9 @@ def at_named_site(location: Location, name: str, symbol: Symbol, frame: Frame,
 
 
 def _nearest_site(page: tuple[float, float], sites: Mapping[str, Site]) -> Site:
-    return min((s for s in sites.values() if s.page is not None and s.name != "neutral"),
-               key=lambda s: math.dist(s.page, page))
+    candidates = [s for s in sites.values() if s.page is not None and s.name != "neutral"]
+    distances = [math.dist(s.page, page) for s in candidates]
+    return candidates[distances.index(min(distances))]  # the first nearest
 
 
 OWN_SHOULDER = {"right": "r_shoulder", "left": "l_shoulder"}

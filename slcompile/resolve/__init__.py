@@ -67,12 +67,17 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
             entry: str | int | None = None) -> Plan:
     """The plan built from the reading's timelines."""
     steps = 1 + max((s.step for _, segments in reading.timelines for s in segments), default=0)
-    symbols = sign.symbols  # built at each access: once here for every hand
+    keys = sign.symbol_keys
+    # the symbols themselves (built at each access) only where a hand touches: _touched reads
+    # where the hand is written
+    touches = any(s.contact is not None for _, segments in reading.timelines for s in segments)
+    written = sign.symbols if touches else ()
     per_side: dict[str, list[HandPhase]] = {}
     for side in (Side.RIGHT, Side.LEFT):
         segments = reading.timeline(side.articulator)
         if segments:
-            per_side[side.value] = _hand_phases(symbols, segments, steps, reading.left_handed)
+            per_side[side.value] = _hand_phases(keys, written, segments, steps,
+                                                reading.left_handed)
     per_side = _contacts_between_hands(per_side)
     faces = _face_poses(reading, steps)
     phases = []
@@ -82,17 +87,19 @@ def compose(sign: Sign, reading: Reading, *, name: str, gloss: str | None = None
             f.pulses for f in faces.get(step, ()))
         phases.append(Phase(kind="move" if moving else "hold", hands=hands,
                             face=tuple(faces.get(step, ()))))
-    speed, tense = _dynamics(symbols, reading)
+    speed, tense = _dynamics(keys, reading)
     return Plan(name=name, source=compose_sign(sign), phases=tuple(phases), gloss=gloss, entry=entry,
                 speed=speed, tense=tense, hands=tuple(per_side))
 
 
 # --- hands -----------------------------------------------------------------------------------
 
-def _hand_phases(written: tuple[Symbol, ...], segments: tuple[Segment, ...], steps: int,
+def _hand_phases(keys: tuple[str, ...], written: tuple[Symbol, ...],
+                 segments: tuple[Segment, ...], steps: int,
                  left_handed: bool = False) -> list[HandPhase]:
     """One HandPhase per step: holds place the hand, moves carry it along a stroke, steps
-    where the hand does nothing keep it where it is (``written``: the sign's symbols)."""
+    where the hand does nothing keep it where it is (``keys``: the sign's symbol keys;
+    ``written``: its symbols, which a segment with a contact needs)."""
     sites = load_sites()
     by_step: dict[int, list[Segment]] = {}
     for segment in segments:
@@ -110,7 +117,7 @@ def _hand_phases(written: tuple[Symbol, ...], segments: tuple[Segment, ...], ste
         symbols = tuple(sorted({i for s in here for i in s.symbols}))
         if moves:
             upcoming = _next_config(segments, step) or config
-            strokes = [stroke_of(m.movement, written[m.movement.symbols[0]]) for m in moves]
+            strokes = [stroke_of(m.movement, keys[m.movement.symbols[0]]) for m in moves]
             stroke = _combine(strokes)
             end = tuple(a + b for a, b in zip(key.offset, stroke.path[-1])) \
                 if stroke.repetition % 2 == 1 or stroke.closed else key.offset
@@ -235,7 +242,10 @@ def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
 def _face_poses(reading: Reading, steps: int) -> dict[int, list[FacePose]]:
     lexicon = load_nonmanual()
     found: dict[int, list[FacePose]] = {}
+    written = [articulator for articulator, _ in reading.timelines]
     for articulator in FACE_ARTICULATORS:
+        if articulator not in written:  # most signs have hands alone
+            continue
         for segment in reading.timeline(articulator):
             if segment.nonmanual is None:
                 continue
@@ -252,13 +262,13 @@ def _face_poses(reading: Reading, steps: int) -> dict[int, list[FacePose]]:
     return found
 
 
-def _dynamics(symbols: tuple[Symbol, ...], reading: Reading) -> tuple[float, bool]:
+def _dynamics(keys: tuple[str, ...], reading: Reading) -> tuple[float, bool]:
     lexicon = load_nonmanual()
     speed, tense = 1.0, reading.dynamics.tense
     for index in reading.dynamics.symbols:
-        symbol = symbols[index]
-        entry = lexicon.get(symbol.base)
+        key = keys[index]
+        entry = lexicon.get(key[:4])
         if isinstance(entry, Dynamic):
-            speed *= entry.speed_for(symbol.key[4])
+            speed *= entry.speed_for(key[4])
             tense = tense or entry.tension >= 0.5
     return speed, tense

@@ -16,7 +16,6 @@ import numpy as np
 
 from slcompile.ir.phonology import Movement
 from slcompile.ir.plan import Stroke
-from slcompile.ir.sign import Symbol
 from slcompile.lexicon.movements import FingerMovement, MovementTemplate, load_movements
 from slcompile.lexicon.variants import standard_direction
 
@@ -62,9 +61,9 @@ def arrow_frame(plane: str, angle: float, mirrored: bool, tilt: float = 0.0
     return u, v, w
 
 
-def stroke_of(movement: Movement, symbol: Symbol) -> Stroke:
-    """The stroke of a path arrow or finger-movement symbol."""
-    return _stroke(symbol.key, movement.alternating)
+def stroke_of(movement: Movement, key: str) -> Stroke:
+    """The stroke of a path arrow or finger-movement symbol (its ``key``)."""
+    return _stroke(key, movement.alternating)
 
 
 @functools.lru_cache(maxsize=4096)
