@@ -19,8 +19,8 @@ from slcompile.ir.symbols import HEX, Base, iswa2010
 
 class Symbol(NamedTuple):
     """A symbol placed in a sign box: FSW ``key`` and the ``x, y`` of its top-left corner, with
-    its ``kind`` and ``size`` from the ISWA 2010 table (the reading asks for them many times a
-    sign: :meth:`placed` looks them up once)."""
+    its ``kind`` and ``size`` from the ISWA 2010 table and its ``centre`` (the reading asks for
+    them many times a sign: :meth:`placed` works them out once)."""
 
     key: str
     x: int
@@ -30,12 +30,16 @@ class Symbol(NamedTuple):
     """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
     size: tuple[int, int]
     """Width and height in FSW units."""
+    centre: tuple[float, float]
+    """The centre of its box, in FSW units."""
 
     @classmethod
     def placed(cls, key: str, x: int, y: int, span: Span) -> Symbol:
         """The symbol of a valid ``key`` at ``x, y``."""
         table = iswa2010()
-        return cls(key, x, y, span, table.bases[key[:4]].group.kind, table.sizes[key])
+        width, height = size = table.sizes[key]
+        return cls(key, x, y, span, table.bases[key[:4]].group.kind, size,
+                   (x + width / 2, y + height / 2))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Symbol) and self[:3] == other[:3]
@@ -62,11 +66,6 @@ class Symbol(NamedTuple):
     @property
     def info(self) -> Base:
         return iswa2010().base(self.key)
-
-    @property
-    def centre(self) -> tuple[float, float]:
-        width, height = self.size
-        return (self.x + width / 2, self.y + height / 2)
 
 
 class SequenceSymbol(NamedTuple):

@@ -9,7 +9,7 @@ from types import MappingProxyType
 from typing import Mapping, NamedTuple
 
 from slcompile.ir.phonology import Articulator
-from slcompile.ir.symbols import iswa2010
+from slcompile.ir.symbols import HEX, iswa2010
 from slcompile.lexicon.movements import (AnyMovement, ContactTemplate, FingerMovement,
                                          load_movements)
 from slcompile.lexicon.nonmanual import Dynamic, NonManualPose, Pause, Refinement, load_nonmanual
@@ -34,17 +34,19 @@ class MovementTemplate(NamedTuple):
     contact: str
     multiple: bool
     entry: AnyMovement
+    hands: Mapping[str, str | None]
+    """:meth:`hand` of each fill, read from ``entry`` once, at load (asked for every arrow)."""
+    angles: Mapping[str, int | None]
+    """:meth:`angle` of each rotation digit, likewise."""
 
     def hand(self, fill: str) -> str | None:
         """right, left or both for an arrowhead fill; None for a building block."""
-        variant = self.entry.fills.get(fill)
-        return variant.side if variant is not None else None
+        return self.hands.get(fill)
 
     def angle(self, rotation: str) -> int | None:
         """Written direction of a rotation in degrees counter-clockwise from the top of the
         page, as the lexicon reads this base's glyphs (None where the rotation only lays out)."""
-        direction = self.entry.rotations.direction(rotation)
-        return None if direction is None else int(round(direction.angle)) % 360
+        return self.angles.get(rotation)
 
 
 class NonManualTemplate(NamedTuple):
@@ -86,14 +88,22 @@ class Templates(NamedTuple):
 
 
 def _movement(entry: AnyMovement) -> MovementTemplate:
+    hands = MappingProxyType({fill: variant.side for fill, variant in entry.fills.items()})
+    angles = MappingProxyType({rotation: _angle(entry, rotation) for rotation in HEX})
     if isinstance(entry, ContactTemplate):
         return MovementTemplate("contact", entry.contact, "-", "-", entry.repetition, False,
-                                entry.contact, entry.multiple, entry)
+                                entry.contact, entry.multiple, entry, hands, angles)
     if isinstance(entry, FingerMovement):
         return MovementTemplate("finger", entry.motion, entry.plane or "-", entry.size or "-",
-                                entry.repetition, entry.timing == "alternating", "", False, entry)
+                                entry.repetition, entry.timing == "alternating", "", False, entry,
+                                hands, angles)
     return MovementTemplate("path", entry.path, entry.plane, entry.size or "-", entry.repetition,
-                            entry.timing == "alternating", "", False, entry)
+                            entry.timing == "alternating", "", False, entry, hands, angles)
+
+
+def _angle(entry: AnyMovement, rotation: str) -> int | None:
+    direction = entry.rotations.direction(rotation)
+    return None if direction is None else int(round(direction.angle)) % 360
 
 
 def _nonmanual(pose: NonManualPose) -> NonManualTemplate:
