@@ -27,6 +27,7 @@ Rules (each documented in ``lexicon/README-reading.md``):
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 from typing import NamedTuple
 
 from slcompile import errors
@@ -59,9 +60,19 @@ def direction_on(plane: str, angle: int) -> Vec3:
     """Avatar-space unit vector of a page direction: in the wall plane the top of the page is up,
     in the floor plane it is away from the signer (+Z); the page's left is the signer's left
     (+X)."""
-    sin, cos = math.sin(math.radians(angle)), math.cos(math.radians(angle))
-    sin, cos = round(sin, 12) + 0.0, round(cos, 12) + 0.0
+    sin, cos = EIGHT_DIRECTIONS.get(angle) or _sin_cos(angle)
     return (sin, cos, 0.0) if plane == "wall" else (sin, 0.0, cos)
+
+
+def _sin_cos(angle: int) -> tuple[float, float]:
+    """Sine and cosine of a page angle, rounded so that right angles give exact 0 and 1."""
+    sin, cos = math.sin(math.radians(angle)), math.cos(math.radians(angle))
+    return round(sin, 12) + 0.0, round(cos, 12) + 0.0
+
+
+EIGHT_DIRECTIONS = MappingProxyType({angle: _sin_cos(angle) for angle in range(0, 360, 45)})
+""":func:`_sin_cos` of the eight directions a rotation writes (nearly every hand and arrow is
+one of them), worked out once."""
 
 
 def configuration(index: int, symbol: Symbol, side: Side,
