@@ -80,8 +80,8 @@ def analyse(sign: Sign, *, left_handed: bool = False, entry: int | None = None,
         found.append(errors.warning(
             "SW307", f"{symbol.key} ({symbol.info.iswa_name}) is not realised in the animation",
             symbol.span, "the lexicon has no reading for this symbol here", entry))
-    refinements = tuple((s.key, *found_refinement) for s in sign.sequence
-                        if (found_refinement := templates.refinement(s.key)) is not None)
+    refinements = tuple((key, *found_refinement) for key in sign.sequence_keys
+                        if (found_refinement := templates.refinement(key)) is not None)
     timelines = _refine(timelines, refinements, sites, symbols, frame, settings, left_handed)
     return Reading(timelines=tuple(timelines), dynamics=dynamics,
                    lane_shift=LANE_SHIFT[sign.box], refinements=refinements,
@@ -166,7 +166,8 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
     # circle, where it is written (a shape written below the circle is below the chin), in
     # open space where the hand is (shapes drawn apart only to be legible)
     middles = ordered[1:-1]
-    moves_before = hand_rules.between_moves(sign, ordered, [m.index for m in moves])
+    moves_before = hand_rules.between_moves(sign, ordered, [m.index for m in moves]) \
+        if middles else []
     for done in range(len(moves) + 1):
         for middle, before in zip(middles, moves_before):
             if before == done:
@@ -184,9 +185,8 @@ def _hand_timeline(sign, side, ordered, moves, contacts, by_side, frame, sites, 
                                 symbols=(attached.index,)))
         step += 1
     if end is not None or contact_at_end or moves:
-        final = end or start
-        end_config = configure(final)
-        end_location = place(final) if end is not None else None
+        end_config = configure(end) if end is not None else config
+        end_location = place(end) if end is not None else None
         symbols = ((end.index,) if end else ()) + tuple(c.index for c in contact_at_end)
         last_contact = contact_of(contact_at_end)
         if last_contact is not None:

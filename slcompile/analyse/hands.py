@@ -27,6 +27,7 @@ Rules (each documented in ``lexicon/README-reading.md``):
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 from typing import NamedTuple
 
 from slcompile import errors
@@ -59,32 +60,45 @@ def direction_on(plane: str, angle: int) -> Vec3:
     """Avatar-space unit vector of a page direction: in the wall plane the top of the page is up,
     in the floor plane it is away from the signer (+Z); the page's left is the signer's left
     (+X)."""
-    sin, cos = math.sin(math.radians(angle)), math.cos(math.radians(angle))
-    sin, cos = round(sin, 12) + 0.0, round(cos, 12) + 0.0
+    sin, cos = EIGHT_DIRECTIONS.get(angle) or _sin_cos(angle)
     return (sin, cos, 0.0) if plane == "wall" else (sin, 0.0, cos)
+
+
+def _sin_cos(angle: int) -> tuple[float, float]:
+    """Sine and cosine of a page angle, rounded so that right angles give exact 0 and 1."""
+    sin, cos = math.sin(math.radians(angle)), math.cos(math.radians(angle))
+    return round(sin, 12) + 0.0, round(cos, 12) + 0.0
+
+
+EIGHT_DIRECTIONS = MappingProxyType({angle: _sin_cos(angle) for angle in range(0, 360, 45)})
+""":func:`_sin_cos` of the eight directions a rotation writes (nearly every hand and arrow is
+one of them), worked out once."""
 
 
 def configuration(index: int, symbol: Symbol, side: Side,
                   side_view_palm: str = "midline") -> HandConfiguration:
-    plane = "wall" if symbol.fill < 3 else "floor"
-    facing = FACINGS[symbol.fill % 3]
-    angle = page_angle(symbol.rotation)
+    fill, rotation, base = symbol.fill, symbol.rotation, symbol.base
+    plane = "wall" if fill < 3 else "floor"
+    facing = FACINGS[fill % 3]
+    angle = page_angle(rotation)
     fingers = direction_on(plane, angle)
     normal, palm = _palm(plane, facing, fingers, side, side_view_palm == "outward")
-    return HandConfiguration(handshape=symbol.base, plane=plane, facing=facing, palm=palm,
+    return HandConfiguration(handshape=base, plane=plane, facing=facing, palm=palm,
                              palm_normal=normal, finger_angle=angle, finger_direction=fingers,
-                             mirrored=symbol.rotation >= 8, symbol=index,
-                             fingers=finger_configuration(symbol.base))
+                             mirrored=rotation >= 8, symbol=index,
+                             fingers=finger_configuration(base))
 
 
 def finger_configuration(base: str) -> tuple[tuple[str, tuple[float, ...]], ...]:
     """The handshape lexicon's finger and thumb angles of a hand base."""
     shape = load_handshapes()[base]
-    thumb = shape.thumb
-    return tuple((name, (pose.mcp, pose.pip, pose.dip, pose.spread)) for name, pose in (
-        ("index", shape.index), ("middle", shape.middle), ("ring", shape.ring),
-        ("pinky", shape.pinky))) + (
-        ("thumb", (thumb.cmc_flex, thumb.cmc_abd, thumb.cmc_rot, thumb.mcp, thumb.ip)),)
+    index, middle, ring, pinky, thumb = (shape.index, shape.middle, shape.ring, shape.pinky,
+                                         shape.thumb)
+    return (("index", (index.mcp, index.pip, index.dip, index.spread)),
+            ("middle", (middle.mcp, middle.pip, middle.dip, middle.spread)),
+            ("ring", (ring.mcp, ring.pip, ring.dip, ring.spread)),
+            ("pinky", (pinky.mcp, pinky.pip, pinky.dip, pinky.spread)),
+            ("thumb", (thumb.cmc_flex, thumb.cmc_abd, thumb.cmc_rot, thumb.mcp, thumb.ip)))
 
 
 def _palm(plane: str, facing: str, fingers: Vec3, side: Side,
@@ -104,7 +118,8 @@ def _palm(plane: str, facing: str, fingers: Vec3, side: Side,
         normal = tuple(-v for v in normal)
     names = {1.0: "to the signer's left", -1.0: "to the signer's right"}
     name = names.get(round(normal[0]), "up" if normal[1] > 0.5 else "down")
-    return tuple(round(v, 12) + 0.0 for v in normal), name
+    x, y, z = normal
+    return (round(x, 12) + 0.0, round(y, 12) + 0.0, round(z, 12) + 0.0), name
 
 
 def _cross(a: Vec3, b: Vec3) -> Vec3:
@@ -127,7 +142,7 @@ def assign_hands(sign: Sign, symbols: tuple[Symbol, ...], left_handed: bool, ent
             continue
         confirmed = side.other in arrows_for  # an arrow moves the hand not written
         if confirmed and not _apart(*one_half):  # stacked: the prefix lists the dominant first
-            prefix = [s.key for s in sign.sequence]
+            prefix = sign.sequence_keys
             first, second = sorted(one_half, key=lambda h: (
                 prefix.index(h.symbol.key) if h.symbol.key in prefix else len(prefix), h.index))
             dominant, other = (first, second) if not left_handed else (second, first)
@@ -182,7 +197,7 @@ def _balance(sign: Sign, by_side: dict[Side, list[HandSymbol]]) -> dict[Side, li
 def _prefix_shapes_between(sign: Sign, key: str) -> bool:
     """The temporal prefix lists another hand shape between the first two places of ``key``:
     the copies are one hand's shapes in turn (fingerspelling), not two hands' at once."""
-    prefix = [s.key for s in sign.sequence]
+    prefix = sign.sequence_keys
     places = [i for i, k in enumerate(prefix) if k == key]
     return len(places) >= 2 and any(
         "S100" <= k[:4] <= "S204" for k in prefix[places[0] + 1:places[1]])
@@ -229,12 +244,12 @@ def prefix_positions(sign: Sign, indices: list[int]) -> list[int] | None:
     """Where each of the symbols ``indices`` (in the order given) stands in the temporal
     prefix: the k-th symbol of a key takes that key's k-th place.  None when the prefix does
     not list them all."""
-    prefix = [s.key for s in sign.sequence]
-    symbols = sign.symbols  # built at each access
+    prefix = sign.sequence_keys
+    keys = sign.symbol_keys
     seen: dict[str, int] = {}
     found = []
     for index in indices:
-        key = symbols[index].key
+        key = keys[index]
         places = [i for i, k in enumerate(prefix) if k == key]
         k = seen.get(key, 0)
         if k >= len(places):
@@ -270,7 +285,7 @@ def _apart(a: HandSymbol, b: HandSymbol) -> bool:
 def _prefix_moves_between(sign: Sign, hands: list[HandSymbol]) -> bool:
     """The temporal prefix lists a movement or contact between the two hand symbols (a copy
     of one shape takes that key's places in turn: ARIZONA's A, touch, down, arc, A)."""
-    prefix = [s.key for s in sign.sequence]
+    prefix = sign.sequence_keys
     where = prefix_positions(sign, [h.index for h in hands])
     if where is None or len(where) != 2:
         return False

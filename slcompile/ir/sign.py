@@ -18,12 +18,28 @@ from slcompile.ir.symbols import HEX, Base, iswa2010
 
 
 class Symbol(NamedTuple):
-    """A symbol placed in a sign box: FSW ``key`` and the ``x, y`` of its top-left corner."""
+    """A symbol placed in a sign box: FSW ``key`` and the ``x, y`` of its top-left corner, with
+    its ``kind`` and ``size`` from the ISWA 2010 table and its ``centre`` (the reading asks for
+    them many times a sign: :meth:`placed` works them out once)."""
 
     key: str
     x: int
     y: int
     span: Span
+    kind: str
+    """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
+    size: tuple[int, int]
+    """Width and height in FSW units."""
+    centre: tuple[float, float]
+    """The centre of its box, in FSW units."""
+
+    @classmethod
+    def placed(cls, key: str, x: int, y: int, span: Span) -> Symbol:
+        """The symbol of a valid ``key`` at ``x, y``."""
+        table = iswa2010()
+        width, height = size = table.sizes[key]
+        return cls(key, x, y, span, table.bases[key[:4]].group.kind, size,
+                   (x + width / 2, y + height / 2))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Symbol) and self[:3] == other[:3]
@@ -50,20 +66,6 @@ class Symbol(NamedTuple):
     @property
     def info(self) -> Base:
         return iswa2010().base(self.key)
-
-    @property
-    def kind(self) -> str:
-        """hand, movement, dynamic, head, trunk, limb, location or punctuation."""
-        return self.info.kind
-
-    @property
-    def size(self) -> tuple[int, int]:
-        return iswa2010().size(self.key)
-
-    @property
-    def centre(self) -> tuple[float, float]:
-        width, height = self.size
-        return (self.x + width / 2, self.y + height / 2)
 
 
 class SequenceSymbol(NamedTuple):
@@ -137,36 +139,51 @@ class Sign(NamedTuple):
     def sequence(self) -> tuple[SequenceSymbol, ...]:
         """The temporal prefix, in order; empty when the sign has none."""
         keys = self.prefix_keys
-        return tuple(
-            SequenceSymbol(keys[i : i + 6], self._prefix_span(i // 6)) for i in range(0, len(keys), 6)
-        )
+        spans = self._spans(len(keys) // 6, prefix=True)
+        return tuple(SequenceSymbol(keys[i * 6 : i * 6 + 6], span) for i, span in enumerate(spans))
 
     @property
     def symbols(self) -> tuple[Symbol, ...]:
-        """The spatial symbols, in writing order (earlier ones are drawn underneath)."""
+        """The spatial symbols, in writing order (earlier ones are drawn underneath).  Built at
+        each access: a reader that looks at them often takes the tuple once."""
+        placements = self.placements
+        spans = self._spans(len(placements), prefix=False)
+        return tuple([Symbol.placed(key, x, y, span)
+                      for (key, x, y), span in zip(placements, spans)])
+
+    @property
+    def placements(self) -> tuple[tuple[str, int, int], ...]:
+        """``(key, x, y)`` of each of :attr:`symbols` alone (no spans, no table look-ups)."""
         text = self.spatial_text
-        return tuple(
-            Symbol(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]),
-                   self._symbol_span(i // 13))
-            for i in range(0, len(text), 13)
-        )
+        return tuple([(text[i : i + 6], int(text[i + 6 : i + 9]), int(text[i + 10 : i + 13]))
+                      for i in range(0, len(text), 13)])
 
-    def _prefix_span(self, index: int) -> Span:
+    @property
+    def sequence_keys(self) -> tuple[str, ...]:
+        """The keys of :attr:`sequence` alone (no spans built)."""
+        keys = self.prefix_keys
+        return tuple(keys[i : i + 6] for i in range(0, len(keys), 6))
+
+    @property
+    def symbol_keys(self) -> tuple[str, ...]:
+        """The keys of :attr:`symbols` alone (no symbols built)."""
+        text = self.spatial_text
+        return tuple(text[i : i + 6] for i in range(0, len(text), 13))
+
+    def _spans(self, count: int, *, prefix: bool) -> tuple[Span, ...] | list[Span]:
+        """Spans of the ``count`` prefix symbols (``prefix``) or spatial symbols, in order."""
         layout = self.layout
         if isinstance(layout, ElementSpans):
-            return layout.prefix[index]
-        start = self.span.start + 1 + index * layout.prefix_step
-        return Span(start, start + layout.prefix_step, self.span.line,
-                    self.span.column + (start - self.span.start))
-
-    def _symbol_span(self, index: int) -> Span:
-        layout = self.layout
-        if isinstance(layout, ElementSpans):
-            return layout.symbols[index]
-        prefix = 1 + len(self.prefix_keys) // 6 * layout.prefix_step if self.prefix_keys else 0
-        start = self.span.start + prefix + layout.box_width + index * layout.spatial_step
-        return Span(start, start + layout.spatial_step, self.span.line,
-                    self.span.column + (start - self.span.start))
+            return layout.prefix if prefix else layout.symbols
+        sign_start, line, column = self.span.start, self.span.line, self.span.column
+        if prefix:
+            first, step = sign_start + 1, layout.prefix_step
+        else:
+            before = 1 + len(self.prefix_keys) // 6 * layout.prefix_step if self.prefix_keys \
+                else 0
+            first, step = sign_start + before + layout.box_width, layout.spatial_step
+        return [Span(start, start + step, line, column + (start - sign_start))
+                for start in range(first, first + count * step, step)]
 
     def box_span(self) -> Span:
         """Span of the box marker and maximum coordinate (the whole sign element for XML)."""
