@@ -84,49 +84,52 @@ def _posed(plan: Plan, index: int, samples, solved, body: BodyModel) -> Posed:
     for side in sides:
         prefix = "r_" if side == "right" else "l_"
         joints += [prefix + j for j in ARM_JOINTS] + list(finger_joints(body, side))
-    rest = np.tile([1.0, 0.0, 0.0, 0.0], (len(joints), 1))
+    rest = np.zeros((len(joints), 4))
+    rest[:, 0] = 1.0
     between = body.memo(("interpolator", tuple(joints)),
                         lambda: PoseInterpolator(body.skeleton, tuple(joints)))
     clamped = 0
+    # per side, every sample's pose (arm then fingers) and its samples by phase; the clamp
+    # count is every sample's (each belongs to one phase)
+    side_poses, by_phase = {}, {}
+    for side in sides:
+        rows, result = samples[(index, side)], solved[(index, side)]
+        fingers = finger_joints(body, side)
+        side_poses[side] = np.concatenate(
+            [result.arm, np.stack([body.finger_array(row.handshape, side, row.curl, fingers)
+                                   for row in rows])], axis=1)
+        by_phase[side] = _rows_by_phase(rows)
+        clamped += int(result.clamped.sum()) + sum(
+            body.hand(row.handshape, side, row.curl).clamped for row in rows)
     # per phase, the poses (M, J, 4) of all hands and where the wrists are
-    by_phase = {side: _rows_by_phase(samples[(index, side)]) for side in sides}
     phase_poses: list[np.ndarray] = []
     wrists: list[np.ndarray] = []
     settling: list[tuple[np.ndarray, np.ndarray]] = []
     last_row = {side: -1 for side in sides}
     for p, phase in enumerate(plan.phases):
         count = phase_keys(phase) if phase.kind == "move" else 1
-        poses = np.tile(rest, (count, 1, 1))
+        poses = np.empty((count, len(joints), 4))
+        poses[:] = rest
         wrist_here = np.zeros((count, len(sides), 3))
         settle_joints = np.zeros(len(joints), bool)
         settle_sides = np.zeros(len(sides), bool)
         column = 0
         for s_index, side in enumerate(sides):
-            rows = samples[(index, side)]
-            result = solved[(index, side)]
-            fingers = finger_joints(body, side)
-            width = len(ARM_JOINTS) + len(fingers)
+            width = side_poses[side].shape[1]
             picked = by_phase[side].get(p, [])
-            here = bool(picked)
-            hand = phase.hand(side)
-            if phase.kind == "move" and here and hand is not None and hand.stroke is None:
-                settle_joints[column:column + width] = True
-                settle_sides[s_index] = True
+            if picked and phase.kind == "move":
+                hand = phase.hand(side)
+                if hand is not None and hand.stroke is None:
+                    settle_joints[column:column + width] = True
+                    settle_sides[s_index] = True
             if not picked and last_row[side] >= 0:  # the hand keeps its last pose
                 picked = [last_row[side]]
             if picked:
                 take = picked if len(picked) == count else \
                     [picked[min(k * len(picked) // count, len(picked) - 1)]
                      for k in range(count)]
-                poses[:, column:column + 4] = result.arm[take]
-                poses[:, column + 4:column + width] = np.stack(
-                    [body.finger_array(rows[i].handshape, side, rows[i].curl, fingers)
-                     for i in take])
-                wrist_here[:, s_index] = result.wrist[take]
-                if here:
-                    clamped += int(result.clamped[picked].sum()) + sum(
-                        body.hand(rows[i].handshape, side, rows[i].curl).clamped
-                        for i in picked)
+                poses[:, column:column + width] = side_poses[side][take]
+                wrist_here[:, s_index] = solved[(index, side)].wrist[take]
                 last_row[side] = picked[-1]
             column += width
         phase_poses.append(poses)
