@@ -65,8 +65,8 @@ class Stroke:
     def length(self) -> float:
         """The path's length in metres (one pass)."""
         total = 0.0
-        for a, b in zip(self.path, self.path[1:]):
-            total += sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
+        for (ax, ay, az), (bx, by, bz) in zip(self.path, self.path[1:]):
+            total += ((ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2) ** 0.5
         return total
 
 

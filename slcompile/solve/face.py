@@ -79,6 +79,8 @@ def face_tracks(plan: Plan, spans: list[tuple[int, int]], end: int, fps: float,
                 skeleton: Skeleton) -> tuple[tuple[JointKeys, ...], int]:
     """Rotation and translation keys of the face, head and torso, and how many rotations the
     limits changed."""
+    if not any(phase.face for phase in plan.phases):  # most signs
+        return (), 0
     poses = _weights(plan, spans, end, max(1, round(RAMP_S * fps)))
     if not poses:
         return (), 0

@@ -272,11 +272,17 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     """The solved sign from its densified keys: the joints that move, its face, extras."""
     plan, joints, fps = laid.plan, laid.joints, options.fps
     times_s = dense_frames / fps
-    rotations = np.transpose(dense, (1, 0, 2)) if joints else np.zeros((0, len(dense), 4))
-    moving = np.any(np.abs(rotations - rotations[:, :1]) > 1e-9, axis=(1, 2)) \
-        if joints else np.zeros(0, bool)
-    kept = tuple(j for j, m in zip(joints, moving) if m)
-    rotations = rotations[moving]
+    if joints:
+        # a joint moves where some key is more than 1e-9 off its first in some component: the
+        # largest and the smallest key against the first tell (rounding keeps the order of
+        # differences), two reductions instead of a difference of every key
+        first = dense[0]
+        moving = ((dense.max(axis=0) - first > 1e-9) | (first - dense.min(axis=0) > 1e-9)
+                  ).any(axis=-1)
+        rotations = np.transpose(dense, (1, 0, 2))[moving]
+    else:
+        moving, rotations = np.zeros(0, bool), np.zeros((0, len(dense), 4))
+    kept = tuple(j for j, m in zip(joints, moving.tolist()) if m)
     face, face_clamped = face_tracks(plan, list(laid.phase_spans), laid.end, fps,
                                      body.skeleton)
     kept, rotations, face = merge_shared(kept, times_s, rotations, face)
@@ -326,9 +332,9 @@ def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
 
 
 def _seconds(segment: dict, fps: float) -> dict:
-    out = {k: v for k, v in segment.items() if k not in ("f0", "f1")}
-    out["t0"] = segment["f0"] / fps
-    out["t1"] = segment["f1"] / fps
+    out = dict(segment)  # its other keys in order, then t0 and t1
+    out["t0"] = out.pop("f0") / fps
+    out["t1"] = out.pop("f1") / fps
     return out
 
 
