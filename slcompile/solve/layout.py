@@ -1,8 +1,9 @@
 """Laying one sign out in time: from rest, through its phases, back to rest.
 
 :func:`lay_out` gathers a sign's poses per phase from its solved hand samples (:func:`_posed`:
-the arm and finger rotations of every hand, where the wrists are, the clamp count) and times
-them (:func:`_timed`): each transition as long as its distance and turn ask
+the arm and finger rotations of every hand, where the wrists are, the clamp count), measures
+the ways between them once (:func:`_ways`) and times them (:func:`_timed`): each transition
+as long as its distance and turn ask
 (:func:`transition_frames`, eased by the minimum-jerk profile when densified), each hold as
 its dynamics say, each stroke as its path and the joint-speed bound ask (:mod:`.timing`); a
 sign planned longer than ``timing.MAX_SIGN_S`` is timed again, faster.  The result
@@ -57,8 +58,10 @@ def _finger_joints(body: BodyModel, side: str) -> tuple[str, ...]:
 
 def lay_out(plan: Plan, index: int, samples, solved, body: BodyModel,
              options: MotionOptions) -> Laid:
-    """The sign in time (:func:`_timed`) from its poses (:func:`_posed`)."""
-    return _timed(plan, _posed(plan, index, samples, solved, body), options)
+    """The sign in time (:func:`_timed`) from its poses (:func:`_posed`) and the ways between
+    them (:func:`_ways`)."""
+    posed = _posed(plan, index, samples, solved, body)
+    return _timed(plan, posed, _ways(plan, posed), options)
 
 
 class Posed(NamedTuple):
@@ -142,27 +145,25 @@ def _posed(plan: Plan, index: int, samples, solved, body: BodyModel) -> Posed:
                  settling)
 
 
-def _timed(plan: Plan, posed: Posed, options: MotionOptions, hurry: float = 1.0) -> Laid:
+def _timed(plan: Plan, posed: Posed, ways: Ways, options: MotionOptions, hurry: float = 1.0
+           ) -> Laid:
     """The sign's poses in time.  A sign planned longer than ``timing.MAX_SIGN_S`` (many
     repetitions, say) is timed once more, ``hurry`` times faster (joint speeds still bound
     it), unless its dynamics mark it slow."""
     fps = options.fps
     speed = plan.speed * options.speed * hurry
     joints, between, rest = posed.joints, posed.between, posed.rest
-    phase_poses, wrists, rest_wrists = posed.phase_poses, posed.wrists, posed.rest_wrists
     times: list[int] = [0]  # in frames
     first_inner = 0
     keys: list[np.ndarray] = [rest]
     eased: list[bool] = []  # per interval between keys: is it a transition
     segments: list[dict] = []
     frame = 0
-    last_wrists = rest_wrists
     phase_spans = []
     for p, phase in enumerate(plan.phases):
-        poses, wrist_here = phase_poses[p], wrists[p]
+        poses = posed.phase_poses[p]
         if phase.kind == "hold":
-            approach = transition_frames(keys[-1], poses[0], last_wrists, wrist_here[0], speed,
-                                          fps, from_rest=p == 0)
+            approach = _transition_frames(ways.into[p], speed, fps, from_rest=p == 0)
             before = frame
             frame = _ease_into(keys, times, eased, frame, poses[0], approach)
             if p == 0:
@@ -178,18 +179,16 @@ def _timed(plan: Plan, posed: Posed, options: MotionOptions, hurry: float = 1.0)
             segments.append(_segment(frame, frame + hold, "hold", phase))
             frame += hold
         else:
-            joints_set, sides_set = posed.settling[p]
+            joints_set = posed.settling[p][0]
             if joints_set.any():  # hands without a stroke of their own reach their place first
                 lead = _settled(keys[-1], poses[0], joints_set)
-                lead_wrists = np.where(sides_set[:, None], wrist_here[0], last_wrists)
-                approach = transition_frames(keys[-1], lead, last_wrists, lead_wrists, speed,
-                                              fps, from_rest=p == 0)
+                approach = _transition_frames(ways.into[p], speed, fps, from_rest=p == 0)
                 before = frame
                 frame = _ease_into(keys, times, eased, frame, lead, approach)
                 if p == 0 or frame > before:
                     segments.append(_segment(before, frame, "transition"))
-                last_wrists = lead_wrists
-            duration = _stroke_frames(plan, phase, keys[-1], poses, speed, fps)
+            duration = _stroke_frames(ways.strokes[p], ways.steps[p], phase.weight, len(poses),
+                                      speed, fps)
             start = frame
             if p == 0:
                 first_inner = len(keys)
@@ -200,7 +199,6 @@ def _timed(plan: Plan, posed: Posed, options: MotionOptions, hurry: float = 1.0)
             frame = start + duration
             phase_spans.append((start, frame))
             segments.append(_segment(start, frame, "move", phase))
-        last_wrists = wrist_here[-1]
     if phase_spans:  # too short a sign (a touch, say) holds its last pose longer
         short = timing.frames(timing.MIN_SIGN_S / speed, fps) - (frame - phase_spans[0][0])
         if short > 0:
@@ -213,11 +211,10 @@ def _timed(plan: Plan, posed: Posed, options: MotionOptions, hurry: float = 1.0)
     inner = (frame - phase_spans[0][0]) / fps if phase_spans else 0.0
     if hurry < 4.0 and plan.speed >= 1.0 and inner > timing.MAX_SIGN_S / options.speed:
         # a second or third try: the joint-speed bound may keep part of the time
-        return _timed(plan, posed, options,
+        return _timed(plan, posed, ways, options,
                       hurry=hurry * min(2.0, inner * options.speed / timing.MAX_SIGN_S * 1.1))
     inner_last = len(keys) - 1
-    back = transition_frames(keys[-1], rest, last_wrists, rest_wrists, speed, fps,
-                              from_rest=True)
+    back = _transition_frames(ways.back, speed, fps, from_rest=True)
     end_start = frame
     frame = _ease_into(keys, times, eased, frame, rest, back)
     segments.append(_segment(end_start, frame, "transition"))
@@ -274,16 +271,77 @@ def _settled(last: np.ndarray, placed: np.ndarray, joints: np.ndarray) -> np.nda
     return np.where(joints[:, None], placed, last)
 
 
+class Ways(NamedTuple):
+    """What timing a sign needs of its poses, whatever its speed (a sign timed again faster
+    measures nothing again): per phase the transition into it (:func:`_way`; for a move
+    phase, of the hands it places without a stroke of their own; None where none is timed),
+    and for a move phase its strokes' (length, turn, passes) and the largest joint turn of one
+    step along its keys (degrees, 0 for a hold); the transition back to rest."""
+
+    into: list[tuple[float, float] | None]
+    strokes: list[list[tuple[float, float, int]]]
+    steps: list[float]
+    back: tuple[float, float] | None
+
+
+def _ways(plan: Plan, posed: Posed) -> Ways:
+    """The :class:`Ways` of a sign's poses, key after key as :func:`_timed` lays them (a
+    transition too small to time adds no key)."""
+    into: list[tuple[float, float] | None] = []
+    strokes: list[list[tuple[float, float, int]]] = []
+    steps: list[float] = []
+    last, last_wrists = posed.rest, posed.rest_wrists
+    for p, phase in enumerate(plan.phases):
+        poses, wrist_here = posed.phase_poses[p], posed.wrists[p]
+        if phase.kind == "hold":
+            into.append(_way(last, poses[0], last_wrists, wrist_here[0]))
+            strokes.append([])
+            steps.append(0.0)
+            last = poses[0]
+        else:
+            joints_set, sides_set = posed.settling[p]
+            way = None
+            if joints_set.any():  # hands without a stroke of their own reach their place first
+                lead = _settled(last, poses[0], joints_set)
+                lead_wrists = np.where(sides_set[:, None], wrist_here[0], last_wrists)
+                way = _way(last, lead, last_wrists, lead_wrists)
+                if way is not None:
+                    last = lead
+            into.append(way)
+            strokes.append([_stroke_measure(h.stroke) for _, h in phase.hands
+                            if h.stroke is not None])
+            steps.append(_largest_step(last, poses))
+            last = poses[-1]
+        last_wrists = wrist_here[-1]
+    return Ways(into, strokes, steps, _way(last, posed.rest, last_wrists, posed.rest_wrists))
+
+
 def transition_frames(a: np.ndarray, b: np.ndarray, wrists_a: np.ndarray,
                        wrists_b: np.ndarray, speed: float, fps: float, *, from_rest: bool
                        ) -> int:
+    """Frames a transition from pose ``a`` to ``b`` (wrists from ``wrists_a`` to ``wrists_b``)
+    takes (0 where it is too small to time)."""
+    return _transition_frames(_way(a, b, wrists_a, wrists_b), speed, fps, from_rest=from_rest)
+
+
+def _way(a: np.ndarray, b: np.ndarray, wrists_a: np.ndarray, wrists_b: np.ndarray
+         ) -> tuple[float, float] | None:
+    """How far a transition goes: its largest joint turn (degrees) and hand travel (metres);
+    None where there is no joint or both are too small to time."""
     if not len(a):
-        return 0
+        return None
     degrees = float(np.degrees(angles_between(a, b)).max())
     hand = float(np.linalg.norm(wrists_a - wrists_b, axis=-1).max()) if len(wrists_a) else 0.0
     if degrees < 0.05 and hand < 1e-4:
+        return None
+    return degrees, hand
+
+
+def _transition_frames(way: tuple[float, float] | None, speed: float, fps: float, *,
+                       from_rest: bool) -> int:
+    if way is None:
         return 0
-    return timing.frames(timing.transition_s(degrees, hand, speed, from_rest=from_rest), fps,
+    return timing.frames(timing.transition_s(*way, speed, from_rest=from_rest), fps,
                          minimum=len(timing.EASE_FRACTIONS) + 1)
 
 
@@ -300,20 +358,30 @@ def _ease_into(keys: list, times: list, eased: list, frame: int, target: np.ndar
     return frame + duration
 
 
-def _stroke_frames(plan: Plan, phase, previous: np.ndarray, poses: np.ndarray, speed: float,
-                   fps: float) -> int:
-    seconds = 0.0
-    for _, hand in phase.hands:
-        stroke = hand.stroke
-        if stroke is None:
-            continue
-        turn = float(np.abs(np.diff(stroke.turn)).sum()) if stroke.turn else 0.0
-        curl = float(np.abs(np.diff(stroke.fingers)).sum()) if stroke.fingers else 0.0
-        seconds = max(seconds, timing.stroke_s(stroke.length, max(turn, curl),
-                                               stroke.repetition, speed))
-    seconds *= phase.weight
+def _stroke_measure(stroke) -> tuple[float, float, int]:
+    """A stroke's path length, turn (its turn or its fingers' curl, the larger, in degrees)
+    and passes."""
+    turn = float(np.abs(np.diff(stroke.turn)).sum()) if stroke.turn else 0.0
+    curl = float(np.abs(np.diff(stroke.fingers)).sum()) if stroke.fingers else 0.0
+    return stroke.length, max(turn, curl), stroke.repetition
+
+
+def _largest_step(previous: np.ndarray, poses: np.ndarray) -> float:
+    """The largest joint turn (degrees) from one key to the next, from ``previous`` through
+    ``poses``."""
+    if not len(previous):
+        return 0.0
     chain = np.concatenate([previous[None], poses], axis=0)
-    if len(chain[0]):
-        steps = np.degrees(angles_between(chain[:-1], chain[1:])).max(axis=-1)
-        seconds = max(seconds, float(steps.max()) * len(poses) / timing.PEAK_DEGREES_S)
-    return timing.frames(seconds, fps, minimum=len(poses))
+    return float(np.degrees(angles_between(chain[:-1], chain[1:])).max(axis=-1).max())
+
+
+def _stroke_frames(strokes: list[tuple[float, float, int]], step: float, weight: float,
+                   count: int, speed: float, fps: float) -> int:
+    """Frames a move phase of ``count`` keys takes: as long as its slowest stroke
+    (:func:`_stroke_measure`), never so short that a joint turns too fast from key to key
+    (``step``, :func:`_largest_step`)."""
+    seconds = 0.0
+    for length, turn, passes in strokes:
+        seconds = max(seconds, timing.stroke_s(length, turn, passes, speed))
+    seconds = max(seconds * weight, step * count / timing.PEAK_DEGREES_S)
+    return timing.frames(seconds, fps, minimum=count)
