@@ -3,12 +3,11 @@
 :func:`lay_out` gathers a sign's poses per phase from its solved hand samples (:func:`_posed`:
 the arm and finger rotations of every hand, where the wrists are, the clamp count), measures
 the ways between them once (:func:`_ways`) and times them (:func:`_timed`): each transition
-as long as its distance and turn ask
-(:func:`transition_frames`, eased by the minimum-jerk profile when densified), each hold as
-its dynamics say, each stroke as its path and the joint-speed bound ask (:mod:`.timing`); a
-sign planned longer than ``timing.MAX_SIGN_S`` is timed again, faster.  The result
-(:class:`Laid`) is the sign's keys before the keys between them are filled in
-(:mod:`.interpolate`, in :mod:`.motion`).
+as long as its distance and turn ask (:func:`transition_frames`, eased by the minimum-jerk
+profile when densified), each hold as its dynamics say, each stroke as its path and the
+joint-speed bound ask (:mod:`.timing`); a sign planned longer than ``timing.MAX_SIGN_S`` is
+timed again, faster.  The result (:class:`Laid`) is the sign's keys before the keys between
+them are filled in (:mod:`.interpolate`, in :mod:`.motion`).
 """
 
 from __future__ import annotations
