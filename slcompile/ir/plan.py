@@ -105,7 +105,10 @@ class Phase:
     weight: float = 1.0
 
     def hand(self, side: str) -> HandPhase | None:
-        return next((h for s, h in self.hands if s == side), None)
+        for hand_side, hand in self.hands:
+            if hand_side == side:
+                return hand
+        return None
 
     @property
     def symbols(self) -> tuple[int, ...]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from slcompile.ir.plan import HandKey, HandPhase, Phase, Plan, Stroke
+from slcompile.ir.plan import HandKey, HandPhase, Phase, Plan, Stroke, Vec3
 from slcompile.solve.timing import minimum_jerk
 
 STRAIGHT_KEYS = 4
@@ -137,13 +137,16 @@ def _other_hand_drifts(plan: Plan, side: str) -> list[tuple[float, float, float]
     both hands stroke at once (two hands moving apart, say) each arrow is its own hand's way
     through space, so the other hand's travel is taken off, or the two travels would cancel.
     A hand with no stroke of its own while the other strokes keeps its place on it (carried),
-    and a touch is placed where it is written (the sum starts again after it)."""
+    and a touch is placed where it is written (the sum starts again after it).
+
+    Vectors are tuples of floats here (a sign has a few phases: numpy would cost more per call
+    than the arithmetic)."""
     other = "left" if side == "right" else "right"
-    total = np.zeros(3)
+    total = _NOWHERE
     found: list[tuple[float, float, float]] = []
     before: HandKey | None = None   # this hand's key at the end of the previous phase
     other_before: HandKey | None = None
-    other_end: tuple[str, np.ndarray] | None = None   # where the other hand's last sample is
+    other_end: tuple[str, Vec3] | None = None   # where the other hand's last sample is
     for phase in plan.phases:
         hand, moved = phase.hand(side), phase.hand(other)
         drift = total
@@ -151,30 +154,40 @@ def _other_hand_drifts(plan: Plan, side: str) -> list[tuple[float, float, float]
         if hand is not None:
             site = (before or hand.key).site if hand.stroke is not None else hand.key.site
             if site != "other_hand" or (hand.stroke is None and hand.key.contact is not None):
-                total = drift = np.zeros(3)   # placed anew: a touch is placed where it is
+                total = drift = _NOWHERE   # placed anew: a touch is placed where it is
             elif hand.stroke is not None and moved is not None and moved.stroke is not None:
                 assert end is not None
-                total = drift = total + _travel(other_end, end, moved.stroke)
+                total = drift = _plus(total, _travel(other_end, end, moved.stroke))
             if hand.key.contact is not None:
-                total = np.zeros(3)
+                total = _NOWHERE
             before = hand.key
         if moved is not None:
             other_before, other_end = moved.key, end
-        found.append(tuple(float(x) for x in drift))
+        found.append(drift)
     return found
 
 
-def _sampled_end(before: HandKey | None, hand: HandPhase) -> tuple[str, np.ndarray]:
+_NOWHERE = (0.0, 0.0, 0.0)
+
+
+def _floats(v) -> Vec3:
+    return float(v[0]), float(v[1]), float(v[2])
+
+
+def _plus(a: Vec3, b: Vec3) -> Vec3:
+    return a[0] + b[0], a[1] + b[1], a[2] + b[2]
+
+
+def _sampled_end(before: HandKey | None, hand: HandPhase) -> tuple[str, Vec3]:
     """Where a hand's last sample of a phase is (site, offset): its key for a hold, the end of
     its stroke from where the stroke starts (:func:`plan_samples`) for a stroke."""
     if hand.stroke is None:
-        return hand.key.site, np.asarray(hand.key.offset, float)
+        return hand.key.site, _floats(hand.key.offset)
     start = before or hand.key
-    return start.site, np.asarray(start.offset, float) + _stroke_end(hand.stroke)
+    return start.site, _plus(_floats(start.offset), _stroke_end(hand.stroke))
 
 
-def _travel(before: tuple[str, np.ndarray] | None, end: tuple[str, np.ndarray],
-            stroke: Stroke) -> np.ndarray:
+def _travel(before: tuple[str, Vec3] | None, end: tuple[str, Vec3], stroke: Stroke) -> Vec3:
     """How far a hand's stroke moves it in space, as it is sampled: from its last sample of
     the phase before (``before``) to its last of this one (``end``), both (site, offset), or
     the stroke's own end where the two are not on one site.  The sampled end, not the change
@@ -182,15 +195,15 @@ def _travel(before: tuple[str, np.ndarray] | None, end: tuple[str, np.ndarray],
     the stroke's travel (hands that keep meeting at one place as they move apart again and
     again, TO BOAST) brings the hand back before its next stroke."""
     if before is not None and before[0] == end[0] != "other_hand":
-        return end[1] - before[1]
+        (ax, ay, az), (bx, by, bz) = end[1], before[1]
+        return ax - bx, ay - by, az - bz
     return _stroke_end(stroke)
 
 
-def _stroke_end(stroke: Stroke) -> np.ndarray:
+def _stroke_end(stroke: Stroke) -> Vec3:
     """Where a stroke's last sample is from where it starts (an even count of back-and-forth
     passes ends where it began)."""
-    end = np.asarray(stroke.path[-1], float)
-    return end if stroke.closed or stroke.repetition % 2 else np.zeros(3)
+    return _floats(stroke.path[-1]) if stroke.closed or stroke.repetition % 2 else _NOWHERE
 
 
 def _shifted(key: HandKey, drift: tuple[float, float, float]) -> HandKey:
@@ -260,7 +273,7 @@ def _on_stroke(phase: int, count: int, hand: HandPhase, start: HandKey, lag: flo
         if stroke.turn else [0.0] * count
     blends = np.minimum(1.0, position) if passes == 1 else used
     key = hand.key
-    travels = bool(np.ptp(np.asarray(stroke.path, float), axis=0).max() > 1e-6)
+    travels = any(max(along) - min(along) > 1e-6 for along in zip(*stroke.path))
     axis = twist_axis(stroke, start.finger)
     return [Sample(phase=phase, fraction=f, site=start.site, offset=tuple(offset),
                    point=start.point, palm_start=start.palm, finger_start=start.finger,
