@@ -65,8 +65,8 @@ class Stroke:
     def length(self) -> float:
         """The path's length in metres (one pass)."""
         total = 0.0
-        for a, b in zip(self.path, self.path[1:]):
-            total += sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
+        for (ax, ay, az), (bx, by, bz) in zip(self.path, self.path[1:]):
+            total += ((ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2) ** 0.5
         return total
 
 
@@ -105,7 +105,10 @@ class Phase:
     weight: float = 1.0
 
     def hand(self, side: str) -> HandPhase | None:
-        return next((h for s, h in self.hands if s == side), None)
+        for hand_side, hand in self.hands:
+            if hand_side == side:
+                return hand
+        return None
 
     @property
     def symbols(self) -> tuple[int, ...]:
