@@ -54,7 +54,7 @@ from slcompile.solve.arm import (
     _wrap,
     hand_axes,
 )
-from slcompile.solve.kinematics import ancestors, q_wxyz_from_matrix
+from slcompile.solve.kinematics import ancestors, cross, q_wxyz_from_matrix
 
 SWIVELS = tuple(np.radians(np.arange(-90.0, 90.1, 7.5)))
 """Elbow swivel offsets (radians) tried around the natural swivel."""
@@ -114,9 +114,9 @@ def hand_orientations(skeleton: Skeleton, side: str, palm: np.ndarray, finger: n
     finger = finger / np.linalg.norm(finger, axis=-1, keepdims=True)
     palm = palm - np.einsum("ni,ni->n", palm, finger)[:, None] * finger
     palm = palm / np.linalg.norm(palm, axis=-1, keepdims=True)
-    wanted = np.stack([finger, palm, np.cross(finger, palm)], axis=-1)
+    wanted = np.stack([finger, palm, cross(finger, palm)], axis=-1)
     rest_finger, rest_palm = hand_axes(skeleton, side)
-    rest = np.stack([rest_finger, rest_palm, np.cross(rest_finger, rest_palm)], axis=-1)
+    rest = np.stack([rest_finger, rest_palm, cross(rest_finger, rest_palm)], axis=-1)
     return wanted @ rest.T
 
 
@@ -174,7 +174,7 @@ def _clavicle_help(skeleton: Skeleton, prefix: str, targets: np.ndarray, base: d
         return {ac: current}
     v = positions[shoulder] - positions[ac]
     u = targets - positions[ac]
-    axis = np.cross(v, u)
+    axis = cross(v, u)
     norm_axis = np.linalg.norm(axis, axis=-1)
     cos_between = np.einsum("ni,ni->n", v, u) / (np.linalg.norm(v, axis=-1)
                                                  * np.linalg.norm(u, axis=-1))
@@ -265,7 +265,7 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
         th = t_hat[degenerate]
         q[degenerate] = back - np.einsum("ni,ni->n", back, th)[:, None] * th
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    side_q = np.cross(t_hat, q)
+    side_q = cross(t_hat, q)
     sense = -out
     geometry = _Geometry(
         a0=a0, f0=f0, distance=distance, t_hat=t_hat, q=q, side_q=side_q, sense=sense,
@@ -392,7 +392,7 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
     angle = g.sense * turn
     elbow_side = np.cos(angle)[:, None] * g.q[rows] + np.sin(angle)[:, None] * g.side_q[rows]
     t_hat = g.t_hat[rows]
-    target_frame = np.stack([t_hat, np.cross(elbow_side, t_hat), elbow_side], axis=-1)
+    target_frame = np.stack([t_hat, cross(elbow_side, t_hat), elbow_side], axis=-1)
     to_hand, distance = g.to_hand[rows], g.distance[rows]
     near = None if g.near is None else g.near[rows]
     flex_lo, flex_hi = g.flexion
@@ -469,5 +469,5 @@ def _shoulder(target_frame: np.ndarray, p: np.ndarray) -> np.ndarray:
     ref = np.array([-1.0, 0.0, 0.0])  # the elbow's flexion axis
     n_s = ref - np.einsum("ni,i->n", p_hat, ref)[:, None] * p_hat
     n_s /= np.linalg.norm(n_s, axis=-1, keepdims=True)
-    source = np.stack([p_hat, n_s, np.cross(p_hat, n_s)], axis=-1)
+    source = np.stack([p_hat, n_s, cross(p_hat, n_s)], axis=-1)
     return target_frame @ np.transpose(source, (0, 2, 1))

@@ -23,6 +23,15 @@ from slcompile.body.skeleton import Skeleton
 IDENTITY_WXYZ = np.array([1.0, 0.0, 0.0, 0.0])
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of 3-vectors (..., 3), broadcast: the same products and differences as
+    ``np.cross`` (so the same bits), without its axis handling, which costs more than the
+    arithmetic on the solver's many small batches."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 # --- quaternion helpers (w, x, y, z), vectorised over leading axes ---------------------------
 
 def matrix_from_q_wxyz(q: ArrayLike) -> np.ndarray:
