@@ -160,19 +160,35 @@ class TorsoClearance:
         palm = position[:, arm.middle] / 2 if arm.middle >= 0 else np.zeros((count, 3))
         return np.concatenate([np.zeros((count, 1, 3)), position, palm[:, None]], axis=1)
 
-    def _arm_along(self, arm: _Arm, keys: np.ndarray, pair: np.ndarray,
-                   fraction: np.ndarray) -> np.ndarray:
-        """The arm joints' rotations (N, 4, 4) at ``fraction`` of the way from key ``pair``
-        to the next: limited joints interpolated in their Euler angles (in their boxes), as
-        the densified keys are, free ones slerped."""
-        out = np.empty((len(pair), len(ARM_JOINTS), 4))
+    def _arm_angles(self, arm: _Arm, keys: np.ndarray, intervals: np.ndarray
+                    ) -> list[np.ndarray | None]:
+        """Per arm joint, the Euler angles (K, 3; in the joint's box) of the keys (K, J, 4)
+        that ``intervals`` start or end at (zeros at the others), None for a free joint:
+        worked out once for every way :meth:`_arm_along` follows over those intervals."""
+        ends = np.unique(np.concatenate([intervals, intervals + 1]))
+        out: list[np.ndarray | None] = []
         for j, (column, order) in enumerate(zip(arm.columns, arm.orders)):
-            quats = keys[:, column]
             if order is None:
+                out.append(None)
+                continue
+            angles = np.zeros((len(keys), 3))
+            angles[ends] = euler_in_box(keys[ends, column], order,
+                                        np.tile(arm.lo[j], (len(ends), 1)),
+                                        np.tile(arm.hi[j], (len(ends), 1)))
+            out.append(angles)
+        return out
+
+    def _arm_along(self, arm: _Arm, keys: np.ndarray, arm_angles: list[np.ndarray | None],
+                   pair: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+        """The arm joints' rotations (N, 4, 4) at ``fraction`` of the way from key ``pair``
+        to the next: limited joints interpolated in their Euler angles (``arm_angles``, see
+        :meth:`_arm_angles`), as the densified keys are, free ones slerped."""
+        out = np.empty((len(pair), len(ARM_JOINTS), 4))
+        for j, (column, order, angles) in enumerate(zip(arm.columns, arm.orders, arm_angles)):
+            if order is None:
+                quats = keys[:, column]
                 out[:, j] = slerp(quats[pair], quats[pair + 1], fraction)
                 continue
-            angles = euler_in_box(quats, order, np.tile(arm.lo[j], (len(quats), 1)),
-                                  np.tile(arm.hi[j], (len(quats), 1)))
             wanted = angles[pair] + fraction[:, None] * (angles[pair + 1] - angles[pair])
             out[:, j] = quaternion_from_euler(wanted, order)
         return out
@@ -260,8 +276,8 @@ class TorsoClearance:
 
     # --- the check --------------------------------------------------------------------------
 
-    def _followed(self, arm: _Arm, keys: np.ndarray, intervals: np.ndarray,
-                  counts: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _followed(self, arm: _Arm, keys: np.ndarray, arm_angles: list[np.ndarray | None],
+                  intervals: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, ...]:
         """The ways of ``intervals`` (from key i to i + 1) followed at ``counts`` fractions
         each, evenly spread: per sample its interval, fraction, how far its hand must move to
         get out of the torso (0 where it need not) and which way, its wrist and hand frame,
@@ -273,7 +289,8 @@ class TorsoClearance:
         pair = np.repeat(intervals, counts)
         step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
         fraction = (step + 1) / (np.repeat(counts, counts) + 1)
-        wrist, hand = self._wrist_frames(arm, self._arm_along(arm, keys, pair, fraction))
+        wrist, hand = self._wrist_frames(arm, self._arm_along(arm, keys, arm_angles, pair,
+                                                              fraction))
         near = self._near(wrist, arm.reach)
         pair, fraction, wrist, hand = pair[near], fraction[near], wrist[near], hand[near]
         met = np.unique(np.concatenate([pair, pair + 1]))
@@ -317,7 +334,8 @@ class TorsoClearance:
                               TRANSITION_SAMPLES)
             fine = np.clip(np.ceil(turn / TRANSITION_STEP_RADIANS).astype(int),
                            TRANSITION_SAMPLES, MOST_SAMPLES)
-            parts = [self._followed(arm, keys, intervals,
+            arm_angles = self._arm_angles(arm, keys, intervals)
+            parts = [self._followed(arm, keys, arm_angles, intervals,
                                     np.where(eased[intervals], TRANSITION_SAMPLES, strokes))]
             # a transition that turns far and passes near the torso followed more finely
             finer = eased[intervals] & (fine > TRANSITION_SAMPLES)
@@ -326,7 +344,8 @@ class TorsoClearance:
                 close[parts[0][0][parts[0][6]]] = True
                 finer &= close[intervals]
                 if finer.any():
-                    parts.append(self._followed(arm, keys, intervals[finer], fine[finer]))
+                    parts.append(self._followed(arm, keys, arm_angles, intervals[finer],
+                                                fine[finer]))
             pair, fraction, push, normal, wrist, hand = (
                 np.concatenate([part[n] for part in parts]) for n in range(6))
             # each interval's deepest sample
