@@ -254,24 +254,30 @@ class TorsoClearance:
     def _pushes(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For hand points (N, P, 3): how far (N,) the hand must move, and which way (N, 3,
         horizontal), for every point inside the torso to be ``CLEAR_MARGIN_M`` outside it
-        (0 where none is inside).  The way is out along the torso's normal at the point
-        deepest inside."""
+        (0, and the way +z, where none is inside).  The way is out along the torso's normal at
+        the point deepest inside; both are worked out only for the hands with a point inside
+        (most followed samples have none)."""
         low, high, cx, cz = self._torso
         ax, az = TORSO_SEMI_AXES_M
         dx, dz = points[..., 0] - cx, points[..., 2] - cz
         level = (points[..., 1] > low) & (points[..., 1] < high)
         radius = np.where(level, (dx / ax) ** 2 + (dz / az) ** 2, np.inf)
         inside = radius < 1.0
-        deepest = np.argmin(radius, axis=1)
-        rows = np.arange(len(points))
-        normal = np.stack([dx[rows, deepest] / ax ** 2, np.zeros(len(points)),
-                           dz[rows, deepest] / az ** 2], axis=-1)
-        length = np.linalg.norm(normal, axis=-1, keepdims=True)
-        normal = np.where(length > 1e-9, normal / np.maximum(length, 1e-12), [0.0, 0.0, 1.0])
+        push, normal = np.zeros(len(points)), np.tile([0.0, 0.0, 1.0], (len(points), 1))
+        rows = np.flatnonzero(inside.any(axis=1))
+        if not len(rows):
+            return push, normal
+        dx, dz, inside = dx[rows], dz[rows], inside[rows]
+        deepest = np.argmin(radius[rows], axis=1)
+        count = np.arange(len(rows))
+        way = np.stack([dx[count, deepest] / ax ** 2, np.zeros(len(rows)),
+                        dz[count, deepest] / az ** 2], axis=-1)
+        length = np.linalg.norm(way, axis=-1, keepdims=True)
+        normal[rows] = np.where(length > 1e-9, way / np.maximum(length, 1e-12), [0.0, 0.0, 1.0])
         # each point's way out along the normal
-        root = ellipse_exit(dx, dz, normal[:, None, 0], normal[:, None, 2],
+        root = ellipse_exit(dx, dz, normal[rows, None, 0], normal[rows, None, 2],
                             ax + CLEAR_MARGIN_M, az + CLEAR_MARGIN_M)
-        push = np.where(inside, np.maximum(root, 0.0), 0.0).max(axis=1)
+        push[rows] = np.where(inside, np.maximum(root, 0.0), 0.0).max(axis=1)
         return push, normal
 
     # --- the check --------------------------------------------------------------------------

@@ -79,11 +79,12 @@ class PoseInterpolator:
                             np.tile(hi, (k, 1)))
         return flat.reshape(k, -1, 3)
 
-    def _key_angles(self, order: str, quats: np.ndarray) -> np.ndarray:
+    def _key_angles(self, order: str, quats: np.ndarray, moved: np.ndarray) -> np.ndarray:
         """:meth:`_angles` of keys (K, J_g, 4), worked out only where a joint's key differs
-        from its key before (the rest repeat: a joint holding still keeps its angles)."""
+        from its key before (``moved``, (K - 1, J_g); the rest repeat: a joint holding still
+        keeps its angles)."""
         changed = np.ones(quats.shape[:2], bool)
-        changed[1:] = np.any(quats[1:] != quats[:-1], axis=-1)
+        changed[1:] = moved
         lo, hi = self._boxes[order]
         key, joint = np.nonzero(changed)
         found = euler_in_box(quats[key, joint], order, lo[joint], hi[joint])
@@ -169,11 +170,12 @@ class PoseInterpolator:
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
         needed = np.where(eased, least, 1)
+        moved = np.any(keys[1:] != keys[:-1], axis=-1)  # (K - 1, J)
         angles, coupled = {}, {}
         for order, index in self._groups.items():
             if order is None:
                 continue
-            angles[order] = self._key_angles(order, keys[:, index])
+            angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
             coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
             root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
             # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
@@ -199,38 +201,42 @@ class PoseInterpolator:
         self._steps_near_lock(angles, coupled, needed, eased, cut)
         if needed.max() <= 1:
             return keys, times, np.arange(len(keys))
-        # every inserted key: the pair it falls in and its fraction of the way
-        pair = np.repeat(np.arange(len(needed)), needed - 1)
-        step = np.concatenate([np.arange(1, n) for n in needed]).astype(float)
+        # every inserted key: the pair it falls in, its step and its fraction of the way
+        gaps = needed - 1
+        pair = np.repeat(np.arange(len(needed)), gaps)
+        step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
         uniform = step / needed[pair]
         fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
+        positions = np.concatenate([[0], np.cumsum(needed)])
+        slots = positions[pair] + step.astype(int)
+        out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
+        out_times = np.empty(positions[-1] + 1)
+        out_keys[positions], out_times[positions] = keys, times
+        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         # each inserted key starts as its interval's first; the joints that move over the
-        # interval are interpolated (most finger joints hold still and keep their key)
-        inserted = keys[pair]
-        moves = np.any(keys[1:] != keys[:-1], axis=-1)[pair]
+        # interval are interpolated (most finger joints hold still and keep their key), each
+        # (key, joint) found by its row in the flat (keys * joints, 4) view
+        out_keys[slots] = keys[pair]
+        flat_keys = out_keys.reshape(-1, 4)
+        moves = moved[pair]
         for order, index in self._groups.items():
             which, column = np.nonzero(moves[:, index])
             if not len(which):
                 continue
             joint = index[column]
-            start = inserted[which, joint]
+            rows = slots[which] * len(self.joints) + joint
+            start = flat_keys[rows]
             if order is None:
-                inserted[which, joint] = slerp(start, keys[pair[which] + 1, joint],
-                                               fraction[which])
+                flat_keys[rows] = slerp(start, keys[pair[which] + 1, joint], fraction[which])
                 continue
-            first = angles[order][pair[which], column]
-            wanted = first + fraction[which, None] * (angles[order][pair[which] + 1, column]
+            group_angles = angles[order].reshape(-1, 3)
+            first_rows = pair[which] * len(index) + column
+            first = group_angles[first_rows]
+            wanted = first + fraction[which, None] * (group_angles[first_rows + len(index)]
                                                       - first)
             rebuilt = quaternion_from_euler(wanted, order)
             flip = np.sum(rebuilt * start, axis=-1) < 0
-            inserted[which, joint] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
-        positions = np.concatenate([[0], np.cumsum(needed)])
-        out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
-        out_times = np.empty(positions[-1] + 1)
-        out_keys[positions], out_times[positions] = keys, times
-        slots = positions[pair] + step.astype(int)
-        out_keys[slots] = inserted
-        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
+            flat_keys[rows] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
         return out_keys, out_times, positions
 
     def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
