@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import euler_in_box, excess_in_box, quaternion_from_euler
+from slcompile.body.limits import (box_excess, euler_from_quaternion, euler_in_box, excess_in_box,
+                                   quaternion_from_euler)
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
@@ -78,11 +79,12 @@ class PoseInterpolator:
                             np.tile(hi, (k, 1)))
         return flat.reshape(k, -1, 3)
 
-    def _key_angles(self, order: str, quats: np.ndarray) -> np.ndarray:
+    def _key_angles(self, order: str, quats: np.ndarray, moved: np.ndarray) -> np.ndarray:
         """:meth:`_angles` of keys (K, J_g, 4), worked out only where a joint's key differs
-        from its key before (the rest repeat: a joint holding still keeps its angles)."""
+        from its key before (``moved``, (K - 1, J_g); the rest repeat: a joint holding still
+        keeps its angles)."""
         changed = np.ones(quats.shape[:2], bool)
-        changed[1:] = np.any(quats[1:] != quats[:-1], axis=-1)
+        changed[1:] = moved
         lo, hi = self._boxes[order]
         key, joint = np.nonzero(changed)
         found = euler_in_box(quats[key, joint], order, lo[joint], hi[joint])
@@ -168,11 +170,12 @@ class PoseInterpolator:
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
         needed = np.where(eased, least, 1)
+        moved = np.any(keys[1:] != keys[:-1], axis=-1)  # (K - 1, J)
         angles, coupled = {}, {}
         for order, index in self._groups.items():
             if order is None:
                 continue
-            angles[order] = self._key_angles(order, keys[:, index])
+            angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
             coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
             root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
             # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
@@ -198,38 +201,42 @@ class PoseInterpolator:
         self._steps_near_lock(angles, coupled, needed, eased, cut)
         if needed.max() <= 1:
             return keys, times, np.arange(len(keys))
-        # every inserted key: the pair it falls in and its fraction of the way
-        pair = np.repeat(np.arange(len(needed)), needed - 1)
-        step = np.concatenate([np.arange(1, n) for n in needed]).astype(float)
+        # every inserted key: the pair it falls in, its step and its fraction of the way
+        gaps = needed - 1
+        pair = np.repeat(np.arange(len(needed)), gaps)
+        step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
         uniform = step / needed[pair]
         fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
+        positions = np.concatenate([[0], np.cumsum(needed)])
+        slots = positions[pair] + step.astype(int)
+        out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
+        out_times = np.empty(positions[-1] + 1)
+        out_keys[positions], out_times[positions] = keys, times
+        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
         # each inserted key starts as its interval's first; the joints that move over the
-        # interval are interpolated (most finger joints hold still and keep their key)
-        inserted = keys[pair]
-        moves = np.any(keys[1:] != keys[:-1], axis=-1)[pair]
+        # interval are interpolated (most finger joints hold still and keep their key), each
+        # (key, joint) found by its row in the flat (keys * joints, 4) view
+        out_keys[slots] = keys[pair]
+        flat_keys = out_keys.reshape(-1, 4)
+        moves = moved[pair]
         for order, index in self._groups.items():
             which, column = np.nonzero(moves[:, index])
             if not len(which):
                 continue
             joint = index[column]
-            start = inserted[which, joint]
+            rows = slots[which] * len(self.joints) + joint
+            start = flat_keys[rows]
             if order is None:
-                inserted[which, joint] = slerp(start, keys[pair[which] + 1, joint],
-                                               fraction[which])
+                flat_keys[rows] = slerp(start, keys[pair[which] + 1, joint], fraction[which])
                 continue
-            first = angles[order][pair[which], column]
-            wanted = first + fraction[which, None] * (angles[order][pair[which] + 1, column]
+            group_angles = angles[order].reshape(-1, 3)
+            first_rows = pair[which] * len(index) + column
+            first = group_angles[first_rows]
+            wanted = first + fraction[which, None] * (group_angles[first_rows + len(index)]
                                                       - first)
             rebuilt = quaternion_from_euler(wanted, order)
             flip = np.sum(rebuilt * start, axis=-1) < 0
-            inserted[which, joint] = np.where(flip[:, None], -rebuilt, rebuilt)
-        positions = np.concatenate([[0], np.cumsum(needed)])
-        out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
-        out_times = np.empty(positions[-1] + 1)
-        out_keys[positions], out_times[positions] = keys, times
-        slots = positions[pair] + step.astype(int)
-        out_keys[slots] = inserted
-        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
+            flat_keys[rows] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
         return out_keys, out_times, positions
 
     def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
@@ -282,10 +289,22 @@ class PoseInterpolator:
                 first + fraction[:, None] * (angles[order][pair + 1, moving] - first), order)
             starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
-            excess = excess_in_box(_halfway(quats[starts], quats[starts + 1]), order,
-                                   lo[moving[starts]], hi[moving[starts]])
-            inside[interval[entry[starts]][excess > INSIDE_RADIANS]] = False
+            strays = _farther_out(_halfway(quats[starts], quats[starts + 1]), order,
+                                  lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
+            inside[interval[entry[starts]][strays]] = False
         return inside
+
+
+def _farther_out(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
+                 tolerance: float) -> np.ndarray:
+    """Which quaternions (N, 4) lie more than ``tolerance`` outside the box [lo, hi] (N, 3) of
+    Euler ``order``: ``excess_in_box(...) > tolerance``, the rotation's second triple worked
+    out only where its first is that far out (the excess is the smaller of the two's; most
+    halfway poses are inside with their first)."""
+    strays = box_excess(euler_from_quaternion(quats, order), lo, hi) > tolerance
+    rows = np.flatnonzero(strays)
+    strays[rows] = excess_in_box(quats[rows], order, lo[rows], hi[rows]) > tolerance
+    return strays
 
 
 def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
