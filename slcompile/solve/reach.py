@@ -196,7 +196,7 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
                  np.zeros((len(rows), 3)), np.zeros((len(rows), 3, 3))]
         for part, (at_hold, at_stroke) in enumerate(zip(held.parts(), along.parts())):
             batch[part][hold], batch[part][stroke] = at_hold, at_stroke
-        _keep_out_of_torso(body, side, rows, targets, hands, batch)
+        _keep_out_of_torso(body, side, touch.candidates[:, TORSO_COLUMNS], targets, hands, batch)
         # each row's candidate: a hold's own, a stroke's that of the hold it starts from
         swivel[stroke] = np.where(has, swivel[anchored], -1)
         pronation[stroke] = np.where(has, pronation[anchored], np.nan)
@@ -359,16 +359,18 @@ def _leeway_error(reached: np.ndarray, wanted: np.ndarray,
     return error
 
 
-def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: np.ndarray,
+def _keep_out_of_torso(body: BodyModel, side: str, offsets: np.ndarray, targets: np.ndarray,
                        hands: np.ndarray, batch: list[np.ndarray]) -> None:
-    """Re-solve the rows whose hand would sink into the torso, with the wrist moved out of it
-    along the body's normal (the hand then rests against the body, as a real one would),
-    up to ``TORSO_ROUNDS`` times: a re-solve may turn the hand and sink another of its points."""
-    table, which = hand_point_table(body, side, rows)
-    offsets = table[which][:, TORSO_COLUMNS]
+    """Re-solve the rows whose hand would sink into the torso (its points ``offsets``, wrist
+    frame, (N, K, 3)), with the wrist moved out of it along the body's normal (the hand then
+    rests against the body, as a real one would), up to ``TORSO_ROUNDS`` times: a re-solve may
+    turn the hand and sink another of its points (only the rows re-solved are looked at
+    again: the others have not moved)."""
     moved = targets.copy()
+    rows = np.arange(len(targets))
+    prefix = "r_" if side == "right" else "l_"
     for _ in range(TORSO_ROUNDS):
-        points = batch[2][:, None] + np.einsum("nij,nkj->nki", batch[3], offsets)
+        points = batch[2][rows, None] + np.einsum("nij,nkj->nki", batch[3][rows], offsets[rows])
         depth = body.torso_exit(points, TORSO_MARGINS_M)
         push = depth.max(axis=-1)
         sinking = push > 0
@@ -376,10 +378,10 @@ def _keep_out_of_torso(body: BodyModel, side: str, rows: list[Sample], targets: 
             return
         deepest = points[np.arange(len(points)), depth.argmax(axis=-1)][sinking]
         out = body.torso_normal(deepest)
+        rows = rows[sinking]
         # out along the body's surface normal, far enough that the forward depth is covered
-        moved[sinking] += out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
-        again = solve_arms(body.skeleton, side, moved[sinking], hands[sinking])
-        prefix = "r_" if side == "right" else "l_"
-        batch[0][sinking] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
-        batch[1][sinking] += again.clamped
-        batch[2][sinking], batch[3][sinking] = again.wrist, again.hand
+        moved[rows] += out * (push[sinking] / np.maximum(out[:, 2], 0.35))[:, None]
+        again = solve_arms(body.skeleton, side, moved[rows], hands[rows])
+        batch[0][rows] = np.stack([again.rotations[prefix + j] for j in ARM_JOINTS], 1)
+        batch[1][rows] += again.clamped
+        batch[2][rows], batch[3][rows] = again.wrist, again.hand

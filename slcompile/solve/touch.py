@@ -195,8 +195,9 @@ def hand_point_table(body: BodyModel, side: str, rows: list[Sample]
     found: dict[tuple[str, float], int] = {}
     which = np.fromiter((found.setdefault((r.handshape, r.curl), len(found)) for r in rows),
                         int, len(rows))
-    table = np.array([[body.hand(shape, side, curl).points[n] for n in TABLE_POINTS]
-                      for shape, curl in found]).reshape(len(found), len(TABLE_POINTS), 3)
+    posed = [body.hand(shape, side, curl).points for shape, curl in found]
+    table = np.array([[points[n] for n in TABLE_POINTS] for points in posed]
+                     ).reshape(len(found), len(TABLE_POINTS), 3)
     return table, which
 
 
