@@ -2,7 +2,8 @@
 
 :class:`ArmRows` holds solved rows of one arm as arrays the solving steps overwrite row by
 row; :func:`sample_orientations` turns samples into the hand orientations they ask for (palm
-and finger directions blended from their start, extra turns applied); :func:`stroke_anchors`
+and finger directions blended from their start, :func:`blended_orientations`, extra turns
+applied, :func:`turned_orientations`); :func:`stroke_anchors`
 finds the hold each stroke sample starts from.
 """
 
@@ -21,6 +22,17 @@ from slcompile.solve.samples import Sample
 
 
 def sample_orientations(body: BodyModel, side: str, rows: list[Sample]) -> np.ndarray:
+    """The hand orientations (N, 3, 3) the samples ask for: blended from their start
+    (:func:`blended_orientations`), then turned (:func:`turned_orientations`)."""
+    return turned_orientations(body, side, blended_orientations(body, side, rows),
+                               np.array([r.turn_axis for r in rows], float).reshape(-1, 3),
+                               np.array([r.turn_toward for r in rows], bool),
+                               np.radians([r.turn for r in rows]))
+
+
+def blended_orientations(body: BodyModel, side: str, rows: list[Sample]) -> np.ndarray:
+    """The hand orientations (N, 3, 3) of the samples before their extra turns: the palm and
+    finger directions blended from their start."""
     palm0 = np.array([r.palm_start for r in rows], float)
     finger0 = np.array([r.finger_start for r in rows], float)
     palm1 = np.array([r.palm for r in rows], float)
@@ -28,11 +40,17 @@ def sample_orientations(body: BodyModel, side: str, rows: list[Sample]) -> np.nd
     start = q_wxyz_from_matrix(hand_orientations(body.skeleton, side, *_usable(palm0, finger0)))
     end = q_wxyz_from_matrix(hand_orientations(body.skeleton, side, *_usable(palm1, finger1)))
     blend = np.array([r.blend for r in rows], float)
-    hands = matrix_from_q_wxyz(slerp(start, end, blend))
-    turning = np.array([r.turn != 0.0 for r in rows])
+    return matrix_from_q_wxyz(slerp(start, end, blend))
+
+
+def turned_orientations(body: BodyModel, side: str, hands: np.ndarray, axes: np.ndarray,
+                        toward: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """``hands`` (N, 3, 3) turned ``angles`` (N, radians; rows at 0 left as they are) about
+    ``axes`` (N, 3), or, where ``toward``, bent toward them (a flex)."""
+    turning = angles != 0.0
     if turning.any():
-        axes = np.array([r.turn_axis for r in rows], float)[turning]
-        toward = np.array([r.turn_toward for r in rows])[turning]
+        hands = hands.copy()
+        axes, toward = axes[turning], toward[turning]
         finger_now = np.einsum("nij,j->ni", hands[turning], hand_axes(body.skeleton, side)[0])
         palm_now = np.einsum("nij,j->ni", hands[turning], hand_axes(body.skeleton, side)[1])
         # a flex bends the fingers toward the arrow: about finger x (the arrow across the
@@ -42,8 +60,7 @@ def sample_orientations(body: BodyModel, side: str, rows: list[Sample]) -> np.nd
         across[weak] = palm_now[weak]
         bend = np.cross(finger_now, across)
         axes = np.where(toward[:, None], bend, axes)
-        angles = np.radians([r.turn for r in rows])[turning]
-        hands[turning] = axis_angle_matrices(axes, angles) @ hands[turning]
+        hands[turning] = axis_angle_matrices(axes, angles[turning]) @ hands[turning]
     return hands
 
 

@@ -80,8 +80,8 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
     results: dict[tuple[int, str], Solved] = {}
     deferred: list[tuple[int, str]] = []
     chosen: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
-    body.prepare_hands((r.handshape, side, r.curl) for (_, side), rows in samples.items()
-                       for r in rows)
+    body.prepare_hands(dict.fromkeys((r.handshape, side, r.curl)
+                                     for (_, side), rows in samples.items() for r in rows))
     for side in SIDES:
         keys = [k for k in samples if k[1] == side and samples[k]]
         rows = [r for k in keys for r in samples[k]]
@@ -90,14 +90,15 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         hands = sample_orientations(body, side, rows)
         other = np.array([r.site == "other_hand" for r in rows])
         site_names = [r.site if r.site != "other_hand" else None for r in rows]
-        normals = _per_site(site_names, lambda name: (0.0, 0.0, 1.0) if name is None
-                            else body.outward(name))
+        normals, at_sites = _per_site(
+            site_names, lambda name: (0.0, 0.0, 1.0) if name is None else body.outward(name),
+            lambda name: body.site(name or "neutral"))
         touch = touch_candidates(body, side, rows)
+        torso_points = touch.candidates[:, TORSO_COLUMNS]   # the hand's points kept out of it
         points, skin = touch.pick(hands, normals)
         reach = np.einsum("nij,nj->ni", hands, points)
         contact = np.array([r.contact for r in rows])
-        places = _per_site(site_names, lambda name: body.site(name or "neutral")) + np.array(
-            [r.offset for r in rows])
+        places = at_sites + np.array([r.offset for r in rows])
         # a touch puts the skin of the touching point just outside the site
         sites = places + np.where(contact, CONTACT_GAP_M + skin, 0.0)[:, None] * normals
         targets = sites - reach
@@ -117,7 +118,7 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
         targets = targets + shift
         # a hold written below the face whose hand the arm turned off what is written keeps
         # its point where the writing puts it (below the chin), with the hand as turned
-        below = _turned_below_face(body, side, site_names, places + shift, held, hands,
+        below = _turned_below_face(body, side, at_sites, places + shift, held, hands,
                                    np.flatnonzero(hold), free)
         targets[hold] = touch_again(body, side, held, targets[hold], hands[hold],
                                     touch.rows(hold), places[hold] + shift[hold],
@@ -189,14 +190,14 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
                        swivel[anchors[followed]], pronation[anchors[followed]])
         arms = np.zeros((len(rows), 4, 4))
         arms[hold] = held.arm
-        steadier_runs(body, side, rows, along, arms, stroke, chained, anchors, plain, hands,
-                      swivel[anchors[followed]], pronation[anchors[followed]],
+        steadier_runs(body, side, torso_points, travels, along, arms, stroke, chained, anchors,
+                      plain, hands, swivel[anchors[followed]], pronation[anchors[followed]],
                       pivots[followed], wanted)
         batch = [np.zeros((len(rows), 4, 4)), np.zeros(len(rows), int),
                  np.zeros((len(rows), 3)), np.zeros((len(rows), 3, 3))]
         for part, (at_hold, at_stroke) in enumerate(zip(held.parts(), along.parts())):
             batch[part][hold], batch[part][stroke] = at_hold, at_stroke
-        _keep_out_of_torso(body, side, touch.candidates[:, TORSO_COLUMNS], targets, hands, batch)
+        _keep_out_of_torso(body, side, torso_points, targets, hands, batch)
         # each row's candidate: a hold's own, a stroke's that of the hold it starts from
         swivel[stroke] = np.where(has, swivel[anchored], -1)
         pronation[stroke] = np.where(has, pronation[anchored], np.nan)
@@ -216,26 +217,28 @@ def solve_samples(samples: dict[tuple[int, str], list[Sample]], body: BodyModel
     return results
 
 
-def _turned_below_face(body: BodyModel, side: str, site_names: list[str | None],
+def _turned_below_face(body: BodyModel, side: str, sites: np.ndarray,
                        places: np.ndarray, held: ArmRows, hands: np.ndarray,
                        hold_rows: np.ndarray, free: np.ndarray) -> np.ndarray:
     """Per solved hold (``held``, rows ``hold_rows``), whether it is a free hold (``free``)
-    at a site at or above the chin placed below it (a hand written below the head circle,
-    :mod:`slcompile.analyse.placement`) whose finger direction the arm turned past
-    ``READ_LIMIT`` of what is written."""
+    at a site (``sites``, per row) at or above the chin placed below it (``places``: a hand
+    written below the head circle, :mod:`slcompile.analyse.placement`) whose finger direction
+    the arm turned past ``READ_LIMIT`` of what is written."""
     chin_y = body.memo(("chin_y",), lambda: float(body.skeleton["chin_bottom"].center[1]))
-    site_y = _per_site([n or "neutral" for n in site_names], body.site)[hold_rows, 1]
+    site_y = sites[hold_rows, 1]
     finger, _ = hand_axes(body.skeleton, side)
     cos = np.einsum("nij,j,nik,k->n", held.hand, finger, hands[hold_rows], finger)
     return free & (site_y >= chin_y - 1e-6) & (places[hold_rows, 1] < chin_y) & (
         cos < np.cos(READ_LIMIT))
 
 
-def _per_site(names: list[str | None], value) -> np.ndarray:
-    """``value(name)`` (3,) per row, computed once per distinct name."""
+def _per_site(names: list[str | None], *values) -> list[np.ndarray]:
+    """For each of ``values``, ``value(name)`` (3,) per row, computed once per distinct
+    name."""
     found: dict[str | None, int] = {}
     which = np.fromiter((found.setdefault(n, len(found)) for n in names), int, len(names))
-    return np.array([value(n) for n in found], float).reshape(len(found), 3)[which]
+    return [np.array([value(n) for n in found], float).reshape(len(found), 3)[which]
+            for value in values]
 
 
 LEEWAY_M = 0.08

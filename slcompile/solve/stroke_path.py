@@ -15,17 +15,20 @@ round, or about the forearm as its hold is solved (:func:`roomier_turns`).
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-from slcompile.solve.arm_rows import ARM_ROW_FIELDS, ArmRows, sample_orientations
+from slcompile.solve.arm_rows import (
+    ARM_ROW_FIELDS,
+    ArmRows,
+    blended_orientations,
+    turned_orientations,
+)
 from slcompile.solve.arms import solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.kinematics import matrix_from_q_wxyz
 from slcompile.solve.quaternions import angles_between, matrix_angles
 from slcompile.solve.samples import Sample
-from slcompile.solve.touch import TORSO_COLUMNS, TORSO_MARGINS_M, hand_point_table
+from slcompile.solve.touch import TORSO_MARGINS_M
 
 
 def stroke_hand_point(body: BodyModel, side: str) -> np.ndarray:
@@ -145,18 +148,19 @@ SINK_M = 0.02
 out: :mod:`.reach`) is placed badly."""
 
 
-def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmRows,
-                  arms: np.ndarray, stroke: np.ndarray, chained: np.ndarray,
+def steadier_runs(body: BodyModel, side: str, torso_points: np.ndarray, travels: np.ndarray,
+                  along: ArmRows, arms: np.ndarray, stroke: np.ndarray, chained: np.ndarray,
                   anchors: np.ndarray, plain: np.ndarray, hands: np.ndarray,
                   swivel: np.ndarray, pronation: np.ndarray, pivots: np.ndarray,
                   wanted: np.ndarray) -> None:
     """Runs of :func:`stroke_chain` that go badly (:func:`_run_badness`: the arm flips over
     between two samples, counted from their hold's pose, ``arms`` (N, 4, 4) at the hold rows,
-    or the hand sinks into the torso) solved again for the ``plain`` wrist targets (N, 3: the
-    hand placed by its touching point all along), with each row's ``swivel`` and
-    ``pronation`` (per chained row), and kept where that goes better, counting against it
-    how far its hand's centre (``pivots``, wrist frame, per chained row) goes off the way
-    it is asked to go (``wanted``, from :func:`stroke_chain`; :func:`off_way`): placed by its
+    or the hand, by its ``torso_points`` (N, K, 3, wrist frame), sinks into the torso) solved
+    again for the ``plain`` wrist targets (N, 3: the hand placed by its touching point all
+    along), with each row's ``swivel`` and ``pronation`` (per chained row), and kept where
+    that goes better, counting against it how far its hand's centre (``pivots``, wrist
+    frame, per chained row; ``travels`` (N,) the rows that travel) goes off the way it is
+    asked to go (``wanted``, from :func:`stroke_chain`; :func:`off_way`): placed by its
     touching point, a hand that turns as it goes swings its centre off the arrow's way
     (measured on the dev dictionary: 11 strokes go the arrow's way, DIME, INSTRUCTOR and
     BREASTPLATE among them, for 4 that no longer do).  Where a
@@ -167,10 +171,8 @@ def steadier_runs(body: BodyModel, side: str, samples: list[Sample], along: ArmR
     rows = np.flatnonzero(chained)
     if not len(rows):
         return
-    travels = np.array([x.travels for x in samples], bool)
     at = (np.cumsum(stroke) - 1)[rows]   # into along
-    table, which = hand_point_table(body, side, [samples[r] for r in rows])
-    points = table[which][:, TORSO_COLUMNS]
+    points = torso_points[rows]
     posed = arms.copy()
     posed[stroke] = along.arm
     bad = _run_badness(body, posed, along.wrist[at], along.hand[at], points, rows, anchors)
@@ -361,12 +363,16 @@ def roomier_turns(body: BodyModel, side: str, samples: list[Sample], hands: np.n
     rows, start, run = rows[short], start[short], run[short]
     asked = [samples[r] for r in rows]
     forearm = _forearm_axes(body, side, held.hand[start], held.arm[start, 3])
-    sense = np.sign(np.einsum("ni,ni->n", np.array([x.turn_axis for x in asked]), forearm))
-    about = [replace(x, turn_axis=tuple(float(a) for a in (s or 1.0) * f))
-             for x, s, f in zip(asked, sense, forearm)]
-    ways = [[replace(x, turn=-x.turn) for x in w] for w in (asked, about)]
-    ways.insert(1, about)
-    tried = np.stack([hands[rows]] + [sample_orientations(body, side, w) for w in ways])
+    axes = np.array([x.turn_axis for x in asked], float)
+    sense = np.sign(np.einsum("ni,ni->n", axes, forearm))
+    about = np.where(sense == 0.0, 1.0, sense)[:, None] * forearm
+    angles = np.radians([x.turn for x in asked])
+    # the other way round, about the forearm, about it the other way round
+    ways = ((axes, -angles), (about, angles), (about, -angles))
+    blended = blended_orientations(body, side, asked)
+    toward = np.array([x.turn_toward for x in asked], bool)
+    tried = np.stack([hands[rows]] + [turned_orientations(body, side, blended, way, toward, angle)
+                                      for way, angle in ways])
     # the asked way as measured above; the other three in one solve
     others = _reached(body, side, held, np.tile(start, len(ways)),
                       tried[1:].reshape(-1, 3, 3)).reshape(len(ways), -1)

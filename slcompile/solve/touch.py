@@ -179,11 +179,15 @@ def touch_candidates(body: BodyModel, side: str, rows: list[Sample]) -> Touch:
     point a touch from below would choose, where the touch before it put the hand, not by its
     palm (which put the fingers of a hand held up over the chin)."""
     table, which = hand_point_table(body, side, rows)
-    named = np.fromiter((POINT_NAMES.index(r.point) for r in rows), int, len(rows))
-    chooses = np.fromiter((r.point != "palm" or r.site == "other_hand" if r.contact
-                           else r.site in FROM_BELOW for r in rows), bool, len(rows))
-    approach = np.array([FROM_BELOW.get(r.site, (0.0, 0.0, 0.0)) for r in rows],
-                        float).reshape(len(rows), 3)
+    # worked out once per distinct (point, site, contact), as few as the rows are many
+    found: dict[tuple[str, str, bool], int] = {}
+    kind = np.fromiter((found.setdefault((r.point, r.site, r.contact), len(found))
+                        for r in rows), int, len(rows))
+    named = np.array([POINT_NAMES.index(point) for point, _, _ in found], int)[kind]
+    chooses = np.array([point != "palm" or site == "other_hand" if contact
+                        else site in FROM_BELOW for point, site, contact in found], bool)[kind]
+    approach = np.array([FROM_BELOW.get(site, (0.0, 0.0, 0.0)) for _, site, _ in found],
+                        float).reshape(len(found), 3)[kind]
     return Touch(table[which], named, chooses, approach if approach.any() else None)
 
 
