@@ -15,6 +15,7 @@ middle knuckle still crosses the middle of the face slides toward its side
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -303,10 +304,17 @@ def stroke_ends(rows: list[Sample]) -> list[bool]:
     its palm, the hand would jump by the distance between the two points as the stroke ends."""
     return [i > 0 and not row.stroke and not row.contact and row.site == "other_hand"
             and rows[i - 1].stroke and rows[i - 1].site == "other_hand"
-            and np.allclose(row.offset, rows[i - 1].offset)
-            and np.allclose(row.palm, rows[i - 1].palm)
-            and np.allclose(row.finger, rows[i - 1].finger)
+            and _close(row.offset, rows[i - 1].offset)
+            and _close(row.palm, rows[i - 1].palm)
+            and _close(row.finger, rows[i - 1].finger)
             for i, row in enumerate(rows)]
+
+
+def _close(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """``np.allclose(a, b)`` for two short tuples of floats, without numpy's cost per call
+    (its tolerances; infinities close only to themselves, NaN to nothing)."""
+    return all(x == y or (math.isfinite(y) and abs(x - y) <= 1e-8 + 1e-5 * abs(y))
+               for x, y in zip(a, b, strict=True))
 
 
 BESIDE_SITES = {f"{prefix}_{site}_side": sign for prefix, sign in (("r", -1.0), ("l", 1.0))
