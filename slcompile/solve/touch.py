@@ -15,6 +15,7 @@ middle knuckle still crosses the middle of the face slides toward its side
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -179,11 +180,15 @@ def touch_candidates(body: BodyModel, side: str, rows: list[Sample]) -> Touch:
     point a touch from below would choose, where the touch before it put the hand, not by its
     palm (which put the fingers of a hand held up over the chin)."""
     table, which = hand_point_table(body, side, rows)
-    named = np.fromiter((POINT_NAMES.index(r.point) for r in rows), int, len(rows))
-    chooses = np.fromiter((r.point != "palm" or r.site == "other_hand" if r.contact
-                           else r.site in FROM_BELOW for r in rows), bool, len(rows))
-    approach = np.array([FROM_BELOW.get(r.site, (0.0, 0.0, 0.0)) for r in rows],
-                        float).reshape(len(rows), 3)
+    # worked out once per distinct (point, site, contact), as few as the rows are many
+    found: dict[tuple[str, str, bool], int] = {}
+    kind = np.fromiter((found.setdefault((r.point, r.site, r.contact), len(found))
+                        for r in rows), int, len(rows))
+    named = np.array([POINT_NAMES.index(point) for point, _, _ in found], int)[kind]
+    chooses = np.array([point != "palm" or site == "other_hand" if contact
+                        else site in FROM_BELOW for point, site, contact in found], bool)[kind]
+    approach = np.array([FROM_BELOW.get(site, (0.0, 0.0, 0.0)) for _, site, _ in found],
+                        float).reshape(len(found), 3)[kind]
     return Touch(table[which], named, chooses, approach if approach.any() else None)
 
 
@@ -195,8 +200,9 @@ def hand_point_table(body: BodyModel, side: str, rows: list[Sample]
     found: dict[tuple[str, float], int] = {}
     which = np.fromiter((found.setdefault((r.handshape, r.curl), len(found)) for r in rows),
                         int, len(rows))
-    table = np.array([[body.hand(shape, side, curl).points[n] for n in TABLE_POINTS]
-                      for shape, curl in found]).reshape(len(found), len(TABLE_POINTS), 3)
+    posed = [body.hand(shape, side, curl).points for shape, curl in found]
+    table = np.array([[points[n] for n in TABLE_POINTS] for points in posed]
+                     ).reshape(len(found), len(TABLE_POINTS), 3)
     return table, which
 
 
@@ -298,10 +304,17 @@ def stroke_ends(rows: list[Sample]) -> list[bool]:
     its palm, the hand would jump by the distance between the two points as the stroke ends."""
     return [i > 0 and not row.stroke and not row.contact and row.site == "other_hand"
             and rows[i - 1].stroke and rows[i - 1].site == "other_hand"
-            and np.allclose(row.offset, rows[i - 1].offset)
-            and np.allclose(row.palm, rows[i - 1].palm)
-            and np.allclose(row.finger, rows[i - 1].finger)
+            and _close(row.offset, rows[i - 1].offset)
+            and _close(row.palm, rows[i - 1].palm)
+            and _close(row.finger, rows[i - 1].finger)
             for i, row in enumerate(rows)]
+
+
+def _close(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    """``np.allclose(a, b)`` for two short tuples of floats, without numpy's cost per call
+    (its tolerances; infinities close only to themselves, NaN to nothing)."""
+    return all(x == y or (math.isfinite(y) and abs(x - y) <= 1e-8 + 1e-5 * abs(y))
+               for x, y in zip(a, b, strict=True))
 
 
 BESIDE_SITES = {f"{prefix}_{site}_side": sign for prefix, sign in (("r", -1.0), ("l", 1.0))
