@@ -10,7 +10,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from slcompile.body import apply_limits, load_skeleton
-from slcompile.body.limits import euler_from_quaternion, quaternion_from_euler
+from slcompile.body.limits import euler_from_quaternion, outside_box, quaternion_from_euler
 
 SKELETON = load_skeleton()
 ZERO = (0, 0)
@@ -456,3 +456,23 @@ def test_euler_round_trip_in_every_order():
         gimbal = quaternion_from_euler(np.array([[0.4, np.pi / 2, -0.3]]), order)
         again = quaternion_from_euler(euler_from_quaternion(gimbal, order), order)
         assert_same_rotation(gimbal[0], again[0], atol=1e-12)
+
+
+def test_outside_box_is_outside_with_both_euler_triples():
+    rng = np.random.default_rng(1)
+    q = rng.normal(size=(2000, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    lo = np.tile(np.radians([-60.0, -40.0, -90.0]), (len(q), 1))
+    hi = np.tile(np.radians([90.0, 40.0, 30.0]), (len(q), 1))
+    found = outside_box(q, "zyx", lo, hi, 0.01)
+    # the rotation itself outside: a rotation inside the box is rebuilt from angles within it
+    first = euler_from_quaternion(q, "zyx")
+    second = np.stack([first[:, 0] + np.pi, np.pi - first[:, 1], first[:, 2] + np.pi], axis=-1)
+    second = np.pi - np.mod(np.pi - second, 2 * np.pi)
+
+    def excess(angles):
+        return (np.maximum(lo - angles, 0) + np.maximum(angles - hi, 0)).sum(axis=1)
+
+    expected = np.minimum(excess(first), excess(second)) > 0.01
+    assert found.any() and not found.all()
+    np.testing.assert_array_equal(found, expected)

@@ -133,12 +133,17 @@ def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) 
     return np.where(better[:, None], other, angles)
 
 
-def excess_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray
-                  ) -> np.ndarray:
-    """How far (radians, summed over the three angles) quaternions (N, 4) lie outside the box
-    [lo, hi] (N, 3) of Euler ``order``: the nearer of a rotation's two triples."""
+def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
+                tolerance: float) -> np.ndarray:
+    """Which quaternions (N, 4) lie more than ``tolerance`` (radians) outside the box [lo, hi]
+    (N, 3) of Euler ``order``: where both of a rotation's triples are (its second worked out
+    only where its first is that far out: most rotations checked are inside with their
+    first)."""
     angles = euler_from_quaternion(quats, order)
-    return np.minimum(box_excess(angles, lo, hi), box_excess(_other_euler(angles), lo, hi))
+    outside = box_excess(angles, lo, hi) > tolerance
+    rows = np.flatnonzero(outside)
+    outside[rows] = box_excess(_other_euler(angles[rows]), lo[rows], hi[rows]) > tolerance
+    return outside
 
 
 def check_quaternions(value: ArrayLike, name: str = "rotation") -> np.ndarray:

@@ -15,8 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import (box_excess, euler_from_quaternion, euler_in_box, excess_in_box,
-                                   quaternion_from_euler)
+from slcompile.body.limits import euler_in_box, outside_box, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
@@ -289,22 +288,10 @@ class PoseInterpolator:
                 first + fraction[:, None] * (angles[order][pair + 1, moving] - first), order)
             starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
-            strays = _farther_out(_halfway(quats[starts], quats[starts + 1]), order,
-                                  lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
+            strays = outside_box(_halfway(quats[starts], quats[starts + 1]), order,
+                                 lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
             inside[interval[entry[starts]][strays]] = False
         return inside
-
-
-def _farther_out(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
-                 tolerance: float) -> np.ndarray:
-    """Which quaternions (N, 4) lie more than ``tolerance`` outside the box [lo, hi] (N, 3) of
-    Euler ``order``: ``excess_in_box(...) > tolerance``, the rotation's second triple worked
-    out only where its first is that far out (the excess is the smaller of the two's; most
-    halfway poses are inside with their first)."""
-    strays = box_excess(euler_from_quaternion(quats, order), lo, hi) > tolerance
-    rows = np.flatnonzero(strays)
-    strays[rows] = excess_in_box(quats[rows], order, lo[rows], hi[rows]) > tolerance
-    return strays
 
 
 def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
