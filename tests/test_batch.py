@@ -100,10 +100,11 @@ def test_report_has_every_entry_once_in_order(clean_run):
     assert "SW303" in {d["code"] for d in report[231]["diagnostics"]}
 
 
-def test_jobs_do_not_change_the_bytes(clean_run, dev_slice, tmp_path):
+def test_jobs_and_chunks_do_not_change_the_bytes(clean_run, dev_slice, tmp_path):
+    """Two workers, and the entries solved in other batches (17 at a time, not 64)."""
     out, report = clean_run
-    done = batch(str(dev_slice), "-o", str(tmp_path / "out"), "--jobs", "2", *CHUNK,
-                 "--report", str(tmp_path / "report.jsonl"))
+    done = batch(str(dev_slice), "-o", str(tmp_path / "out"), "--jobs", "2",
+                 "--chunk-entries", "17", "--report", str(tmp_path / "report.jsonl"))
     assert done.returncode == 1, done.stderr
     assert outputs(tmp_path / "out") == outputs(out)
     strip = [{k: v for k, v in r.items() if k not in ("seconds", "output")} for r in report]
@@ -161,10 +162,12 @@ def test_resume_rebuilds_what_other_options_made(tmp_path):
     assert batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
                  "--report", str(tmp_path / "r.jsonl")).returncode == 0
     assert all(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
-    # signs solved in other batches may differ in their last digits: made again
+    # a sign solved in another batch is the same to the last bit: another chunk keeps them
+    kept = outputs(out)
     assert batch(str(source), "-o", str(out), "--resume", "--fps", "60", "--quiet",
                  "--chunk-entries", "1", "--report", str(tmp_path / "r.jsonl")).returncode == 0
-    assert not any(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+    assert all(r["resumed"] for r in read_report(tmp_path / "r.jsonl"))
+    assert outputs(out) == kept
 
 
 def test_corrupt_entries_among_good_ones(tmp_path):

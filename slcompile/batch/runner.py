@@ -101,8 +101,7 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
         position += len(document.entries)
     settings = {"layout": LAYOUT, "avatar": avatar_key, "fps": options.fps,
                 "speed": options.speed, "left_handed": options.left_handed,
-                "sentence": options.sentence, "mesh": options.mesh if bundle else False,
-                "chunk": chunk_entries}
+                "sentence": options.sentence, "mesh": options.mesh if bundle else False}
     job = Job(tuple(documents), tuple(texts), tuple(firsts), naming.digits_for(total), out_dir,
               avatar, options, settings, resume_run, chunk_entries)
     if not bundle:

@@ -2,9 +2,9 @@
 write each entry's .glb (or the slice's bundle) as soon as it is made.
 
 A task is a fixed slice of one input's entries (``--chunk-entries``, or a bundle's part), the
-same whatever ``--jobs`` is and whether the run is resumed, so that every output is made from
-the same batch of signs and is byte for byte the same.  Each entry's file is what compiling that
-entry alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
+same whatever ``--jobs`` is and whether the run is resumed.  A sign's clip does not depend on
+the signs solved with it, so each entry's file is, byte for byte, what compiling that entry
+alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
 ``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
 are compiled together; an entry with several (a text) alone, with its ``sentence``; an entry
 without a sign is reported (SW410).  A failure inside the compiler is retried entry by entry,

@@ -264,11 +264,14 @@ def _outside(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
 
 
 def _round_circle(x: np.ndarray) -> np.ndarray:
-    """``np.mod(x, 2 pi)``: for the differences of two angles in [-pi, pi] (all of them, here)
-    by one addition, which a float modulo costs ten times more than."""
-    if x.size and np.abs(x).max() >= _TWO_PI:
-        return np.mod(x, _TWO_PI)
-    return np.where(x < 0, x + _TWO_PI, x)
+    """``np.mod(x, 2 pi)``: for the differences of two angles in [-pi, pi] (nearly all of
+    them, here) by one addition, which a float modulo costs ten times more than; element by
+    element, so that a row's result never depends on the other rows."""
+    out = np.where(x < 0, x + _TWO_PI, x)
+    far = np.abs(x) >= _TWO_PI
+    if far.any():
+        out[far] = np.mod(x[far], _TWO_PI)
+    return out
 
 
 def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:

@@ -252,8 +252,9 @@ def _densify_together(laid: list[Laid], members: list[int], fps: float) -> dict[
     # each interval's way: its densified steps' largest joint turns added up (a bound on
     # every joint's own way; one arc cosine per step, not per joint)
     nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
-    turned = np.concatenate([[0.0], np.cumsum(2 * np.arccos(np.clip(nearest, 0.0, 1.0)))])
-    way = np.degrees(turned[where[1:]] - turned[where[:-1]])
+    # added up per interval (a running sum over all the signs would carry the rounding of
+    # the signs before into this one's intervals): the last key is the last dense one
+    way = np.degrees(np.add.reduceat(2 * np.arccos(np.clip(nearest, 0.0, 1.0)), where[:-1]))
     needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
     added = np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
     out, start = {}, 0

@@ -73,11 +73,16 @@ def stroke_chain(hands: np.ndarray, places: np.ndarray, pivots: np.ndarray,
                           np.einsum("nij,nkj->nik", reached_hand[start], hands[start]),
                           np.eye(3))
     before = rows - 1
-    step = np.zeros((len(hands), 3))
-    step[rows] = places[rows] - places[before] + np.einsum(
+    step = places[rows] - places[before] + np.einsum(
         "nij,njk,nk->ni", correction, hands[before] - hands[rows], pivots[rows])
-    total = np.cumsum(step, axis=0)
-    targets = reached_wrist[start] + total[rows] - total[start]
+    # each run's steps added up from its own hold, one sample after another (a cumulative
+    # sum over the whole batch would carry the rounding of other signs' steps into this one)
+    total = np.zeros((len(hands), 3))
+    position = rows - start
+    for offset in range(1, int(position.max(initial=0)) + 1):
+        at = np.flatnonzero(position == offset)
+        total[rows[at]] = total[rows[at] - 1] + step[at]
+    targets = reached_wrist[start] + total[rows]
     return rows, targets, targets + np.einsum("nij,njk,nk->ni", correction, hands[rows],
                                               pivots[rows])
 
