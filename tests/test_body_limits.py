@@ -383,6 +383,23 @@ def test_near_gimbal_lock_a_rotation_outside_moves_to_the_lock(offset):
             assert b == pytest.approx(-90, abs=1e-12)  # at the lock, where it is inside
 
 
+@pytest.mark.parametrize("degrees_off", [0.1, 0.52, 2.0, 5.0])
+def test_a_degree_or_so_from_gimbal_lock_a_rotation_outside_slides_its_split(degrees_off):
+    """z -40, x -90 + d, y 18 on the left shoulder (zxy; z in [0, 170]): its own triples are
+    outside, and clamping them (y, then z) would turn it by 27 degrees or more; at the lock z
+    + y is all that counts, and z 0, y -22 is inside, so the same middle angle with that split
+    is about d sin(40) away: the clamp goes there, off the lock, with a triple a viewer's
+    interpolation can start from (from a random sign of a text whose transition crossed the
+    lock)."""
+    order = SKELETON.limits_of("l_shoulder").order
+    q = quaternion_from_euler(np.radians([[-39.4, -90.0 + degrees_off, 17.9]]), order)[0]
+    clamped, report = check_clamping("l_shoulder", q)
+    assert report.count == 1
+    assert report.max_degrees < 0.7 * degrees_off + 1e-9
+    a, b, c = np.degrees(euler_from_quaternion(clamped[None], order)[0])
+    assert b == pytest.approx(-90.0 + degrees_off, abs=1e-9) and 0 <= a <= 170
+
+
 def test_near_gimbal_lock_every_limited_joint_clamps_into_its_limits():
     """Rotations with the middle angle within 1e-4 rad of +-90 degrees, down to the lock."""
     rng = np.random.default_rng(11)

@@ -14,7 +14,8 @@ from slcompile.solve import solve_arm
 from slcompile.solve.arms import hand_orientations, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.solve.motion import solve_plans
+from slcompile.ir.pose import JointKeys
+from slcompile.solve.motion import merge_shared, solve_plans
 from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.timing import minimum_jerk
 from slcompile.syntax import parse
@@ -132,3 +133,24 @@ def test_the_same_plans_give_the_same_keys():
     assert np.array_equal(first.times, second.times) and first.joints == second.joints
     assert first.times[0] == 0 and np.all(np.diff(first.times) > 0)
     assert first.clamped == second.clamped
+
+
+def test_a_shrug_composed_onto_the_arms_clavicle_stays_within_the_limits():
+    # the arm has turned the left clavicle near its z limit (50 degrees); a shrug of 20
+    # degrees about the same axis on top would take it to 65: the limits hold it at 50, and
+    # the clamps are counted
+    joint = "l_acromioclavicular"
+    times = np.array([0.0, 0.5, 1.0])
+    arm = quaternion_from_euler(np.radians([[20.0, 0.0, 0.0], [45.0, 0.0, 0.0],
+                                            [35.0, 0.0, 0.0]]), "zxy")  # z first
+    shrug = JointKeys((joint, "skullbase"), times, np.stack([
+        quaternion_from_euler(np.radians([[20.0, 0.0, 0.0]] * 3), "zxy"),
+        np.tile([1.0, 0.0, 0.0, 0.0], (3, 1))]))
+    joints, rotations, face, clamped = merge_shared((joint,), times, arm[None], (shrug,),
+                                                    SKELETON)
+    assert joints == (joint,) and [t.joints for t in face] == [("skullbase",)]
+    limited, report = apply_limits({joint: rotations[0]}, SKELETON)
+    assert report.count == 0, "every composed key is within the limits"
+    assert clamped == 2  # 20 + 45 and 20 + 35 are past 50; 20 + 20 is not
+    np.testing.assert_allclose(angles_between(rotations[0], arm), np.radians([20.0, 5.0, 15.0]),
+                               atol=1e-9)

@@ -18,7 +18,8 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from slcompile.body.limits import quaternion_multiply
+from slcompile.body.limits import apply_limits, quaternion_multiply
+from slcompile.body.skeleton import Skeleton
 from slcompile.ir.plan import Plan
 from slcompile.ir.pose import Clip, JointKeys
 from slcompile.solve import timing
@@ -286,9 +287,10 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     kept = tuple(j for j, m in zip(joints, moving.tolist()) if m)
     face, face_clamped = face_tracks(plan, list(laid.phase_spans), laid.end, fps,
                                      body.skeleton)
-    kept, rotations, face = merge_shared(kept, times_s, rotations, face)
+    kept, rotations, face, merge_clamped = merge_shared(kept, times_s, rotations, face,
+                                                        body.skeleton)
     segment_dicts = tuple(_seconds(s, fps) for s in laid.segments)
-    clamped = laid.clamped + face_clamped
+    clamped = laid.clamped + face_clamped + merge_clamped
     extras = {"source": plan.source, "segments": segment_dicts, "clamped": clamped}
     if plan.gloss is not None:
         extras["gloss"] = plan.gloss
@@ -305,21 +307,27 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
 
 
 def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarray,
-                 face: tuple[JointKeys, ...]):
+                 face: tuple[JointKeys, ...], skeleton: Skeleton):
     """A non-manual rotation of a joint the arm also moves (a shrug of the clavicle, say) is
-    composed onto the arm's keys (sampled at the arm's times), so each joint has one track.
+    composed onto the arm's keys (sampled at the arm's times), so each joint has one track;
+    the composed keys go through the limits (each part was within them, their product need
+    not be), and how many the limits changed is returned last.
     A sentence needs it too: one sign's arm may move the joint another sign's face shrugs."""
     shared = [(t, j) for t in face if t.path == "rotation" for j in t.joints if j in joints]
     if not shared:
-        return joints, rotations, face
+        return joints, rotations, face, 0
     rotations = rotations.copy()
+    composed = {}
     for track, joint in shared:
         row = track.joints.index(joint)
         sampled = np.stack([np.interp(times, track.times_s, track.values[row][:, c])
                             for c in range(4)], axis=-1)
         sampled /= np.linalg.norm(sampled, axis=-1, keepdims=True)
-        index = joints.index(joint)
-        rotations[index] = quaternion_multiply(sampled, rotations[index])
+        composed[joint] = quaternion_multiply(
+            sampled, composed.get(joint, rotations[joints.index(joint)]))
+    limited, report = apply_limits(composed, skeleton)
+    for joint, keys in limited.items():
+        rotations[joints.index(joint)] = keys
     merged = []
     for track in face:
         if track.path != "rotation" or not set(track.joints) & set(joints):
@@ -329,7 +337,7 @@ def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
         if keep:
             merged.append(JointKeys(tuple(track.joints[i] for i in keep), track.times_s,
                                     track.values[keep]))
-    return joints, rotations, tuple(merged)
+    return joints, rotations, tuple(merged), report.count
 
 
 def _seconds(segment: dict, fps: float) -> dict:

@@ -13,6 +13,8 @@ from typing import Sequence
 
 import numpy as np
 
+from slcompile.body.limits import apply_limits
+from slcompile.body.skeleton import Skeleton
 from slcompile.ir.pose import Clip, JointKeys
 from slcompile.solve import timing
 from slcompile.solve.arms import ARM_JOINTS
@@ -84,6 +86,7 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
             ways.append(path[1:-1])
             legs.append([float(np.linalg.norm(wrists[a] - wrists[b], axis=-1).max(axis=-1))
                          for a, b in zip(at, at[1:])])
+    passing = _transitions(between, full, spans, ways, legs, options, fps)
     for number, sign in enumerate(signs):
         own = full[number]
         own_frames = sign.times * fps  # whole frames, and the keys densified between them
@@ -93,24 +96,11 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
             if gap:
                 keys.append(keys[-1])
                 frames.append(frames[-1] + gap)
-            start = at = frames[-1]
-            path = [keys[-1], *ways[number], own[first]]
-            for leg, (base, target) in enumerate(zip(path, path[1:])):
-                degrees = float(np.degrees(angles_between(base, target)).max()) \
-                    if joints else 0.0
-                duration = timing.frames(timing.transition_s(degrees, legs[number][leg],
-                                                             options.speed), fps,
-                                         minimum=len(timing.EASE_FRACTIONS) + 1)
-                if joints:
-                    needed = max(len(timing.EASE_FRACTIONS) + 1,
-                                 between.keys_needed(base, target))
-                    uniform = np.arange(1, needed) / needed
-                    keys.extend(between.between(base, target, timing.minimum_jerk(uniform)))
-                    frames.extend((at + duration * uniform).tolist())
-                at += duration
-                if leg < len(path) - 2:  # a via: the way goes out round the body and in
-                    keys.append(target)
-                    frames.append(at)
+            start = frames[-1]
+            inner, inner_frames, duration = passing[number - 1]
+            keys.extend(inner)
+            frames.extend((start + inner_frames).tolist())
+            at = start + duration
             segments.append({"t0": start / fps, "t1": at / fps,
                              "kind": "transition", "symbols": [], "sign": None})
             offset = at - own_frames[first]
@@ -142,19 +132,69 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
             del segment["sign"]
     times = np.asarray(frames, float) / fps
     tracks = []
-    face = tuple(_face(shifts, times[-1], fps))
+    face, face_clamped = _face(shifts, times[-1], fps, body.skeleton)
+    face = tuple(face)
     if joints:
         rotations = np.stack(keys, axis=1)
         # an arm joint no sign moves is keyed only where a via round the torso turns it
         used = np.array([j in moving for j in joints]) | np.any(
             np.abs(rotations - IDENTITY) > 0.0, axis=(1, 2))
         joints = tuple(j for j, u in zip(joints, used) if u)
-        _, rotations, face = merge_shared(joints, times, rotations[used], face)
+        _, rotations, face, merge_clamped = merge_shared(joints, times, rotations[used], face,
+                                                         body.skeleton)
         tracks.extend(keyed_groups(joints, times, rotations))
+    else:
+        merge_clamped = 0
     tracks.extend(face)
     extras = {"source": " ".join(s.plan.source for s in signs), "signs": described,
-              "segments": segments, "clamped": sum(s.clamped for s in signs)}
+              "segments": segments, "clamped": sum(s.clamped for s in signs) + face_clamped + merge_clamped}
     return Clip(name, tuple(tracks), extras)
+
+
+def _transitions(between: PoseInterpolator, full: list[np.ndarray], spans: list,
+                 ways: list[list[np.ndarray]], legs: list[list[float]],
+                 options: MotionOptions, fps: float) -> list[tuple[list, np.ndarray, float]]:
+    """Per transition (into sign 1, 2...), the keys it passes between the two signs' keys
+    (its via poses among them), their frames from its start, and its frames in all: each leg
+    timed by its distance and turn, its keys at minimum-jerk fractions of the way, as many as
+    a viewer's slerp between them needs to stay within the limits (all the transitions
+    densified in one call, as a sign's own are, near gimbal lock too)."""
+    least = len(timing.EASE_FRACTIONS) + 1
+    poses, times, eased, cut, firsts = [], [], [], [], []
+    at = 0.0
+    for number in range(1, len(full)):
+        path = [full[number - 1][spans[number - 1][1]], *ways[number],
+                full[number][spans[number][0]]]
+        if number > 1:  # from the transition before: no keys in between
+            at += 1.0
+            eased.append(False)
+            cut.append(True)
+        firsts.append(len(poses))
+        poses.extend(path)
+        times.append(at)
+        for leg, (base, target) in enumerate(zip(path, path[1:])):
+            degrees = float(np.degrees(angles_between(base, target)).max()) \
+                if between.joints else 0.0
+            at += timing.frames(timing.transition_s(degrees, legs[number][leg], options.speed),
+                                fps, minimum=least)
+            times.append(at)
+            eased.append(True)
+            cut.append(False)
+    if not firsts:
+        return []
+    times = np.array(times)
+    if between.joints:
+        dense, dense_times, where = between.densify(np.stack(poses), times, np.array(eased),
+                                                    least=least, cut=np.array(cut))
+    else:
+        dense, dense_times, where = np.stack(poses), times, np.arange(len(poses))
+    done = []
+    for n, first in enumerate(firsts):
+        last = (firsts[n + 1] if n + 1 < len(firsts) else len(poses)) - 1
+        begin, end = where[first], where[last]
+        done.append((list(dense[begin + 1:end]), dense_times[begin + 1:end] - times[first],
+                     float(times[last] - times[first])))
+    return done
 
 
 def _round_the_torso(body: BodyModel, joints: tuple[str, ...], between: PoseInterpolator,
@@ -181,16 +221,19 @@ def _round_the_torso(body: BodyModel, joints: tuple[str, ...], between: PoseInte
     return paths
 
 
-def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float) -> list[JointKeys]:
+def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float, skeleton: Skeleton
+          ) -> tuple[list[JointKeys], int]:
     """Each sign's face keys moved to where the sign plays; overlapping keys of neighbouring
-    signs add up as offsets from rest (translations) or as turns (rotations)."""
+    signs add up as offsets from rest (translations) or as turns (rotations), which go
+    through the limits (each sign's turn was within them, their sum need not be); and how many
+    rotations the limits changed."""
     by_path: dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]] = {}
     for shift, sign in shifts:
         for track in sign.face:
             for row, joint in enumerate(track.joints):
                 by_path.setdefault(track.path, {}).setdefault(joint, []).append(
                     (np.round((track.times_s + shift) * fps) / fps, track.values[row]))
-    tracks = []
+    tracks, clamped = [], 0
     for path, joints in by_path.items():
         names = tuple(sorted(joints))
         grid = np.unique(np.concatenate([[0.0, end]] + [t for parts in joints.values()
@@ -207,6 +250,8 @@ def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float) -> lis
                 total = total + (sampled - rest)
             if path == "rotation":
                 total /= np.linalg.norm(total, axis=-1, keepdims=True)
+                limited, report = apply_limits({joint: total}, skeleton)
+                total, clamped = limited[joint], clamped + report.count
             values.append(total)
         tracks.append(JointKeys(names, grid, np.stack(values), path=path))
-    return tracks
+    return tracks, clamped
