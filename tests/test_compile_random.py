@@ -135,13 +135,18 @@ FOUND = {
     "two signs' head tilts added up": [
         "M535x542S35000499x430S2f807503x431S1072f480x477S16319478x516S3092a435x442",
         "M572x559S3091a527x509S16217481x533"],
+    "a transition whose densified way is longer than its turn (1,531 degrees/s)": [
+        "M525x559S17711498x491S3712a461x504S37008465x497S2fa00514x552S1f517431x468"
+        "S1fc2f496x433S1bc0c435x494",
+        "M597x549S37600525x477S37c10461x441S1284d501x526S36f0f544x496S32704555x485"
+        "S22231460x527S18b32507x498"],
 }
-"""Random signs that once left the limits, each a text (its signs and, for several, their
-sentence), with what took them out."""
+"""Random signs that once left the limits or turned a joint too fast, each a text (its signs
+and, for several, their sentence), with what did it."""
 
 
 @pytest.mark.parametrize("signs", FOUND.values(), ids=FOUND.keys())
-def test_signs_that_once_left_the_limits_stay_within_them(signs):
+def test_signs_that_once_were_implausible_are_plausible(signs):
     _, output, count = compiled(" ".join(signs))
     assert accounted_for(output, count) and output.clips == count + (count > 1)
     assert plausible_but_for_the_torso(output.gltf.glb()) == []

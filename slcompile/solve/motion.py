@@ -31,7 +31,7 @@ from slcompile.solve.quaternions import angles_between
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
-__all__ = ["BATCH", "MotionOptions", "SolvedSign", "keyed_groups", "solve_plans"]
+__all__ = ["BATCH", "MotionOptions", "SolvedSign", "frames_to_add", "keyed_groups", "solve_plans"]
 
 BATCH = 512
 """Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
@@ -250,14 +250,7 @@ def _densify_together(laid: list[Laid], members: list[int], fps: float) -> dict[
     cut = np.concatenate([np.append(np.zeros(len(laid[i].eased), bool), True)
                           for i in members])[:-1]
     dense, dense_frames, where = between.densify(keys, frames, eased, least=least, cut=cut)
-    # each interval's way: its densified steps' largest joint turns added up (a bound on
-    # every joint's own way; one arc cosine per step, not per joint)
-    nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
-    # added up per interval (a running sum over all the signs would carry the rounding of
-    # the signs before into this one's intervals): the last key is the last dense one
-    way = np.degrees(np.add.reduceat(2 * np.arccos(np.clip(nearest, 0.0, 1.0)), where[:-1]))
-    needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
-    added = np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
+    added = frames_to_add(dense, where, frames, eased, cut, fps)
     out, start = {}, 0
     for i in members:
         count = len(laid[i].keys)
@@ -267,6 +260,22 @@ def _densify_together(laid: list[Laid], members: list[int], fps: float) -> dict[
                   np.maximum(added[start:start + count - 1], 0.0))
         start += count
     return out
+
+
+def frames_to_add(dense: np.ndarray, where: np.ndarray, frames: np.ndarray, eased: np.ndarray,
+                  cut: np.ndarray, fps: float) -> np.ndarray:
+    """Per interval between the keys at ``frames`` (K,), densified to ``dense`` (the keys at
+    ``where``), the whole frames it must be longer for no joint to turn faster than
+    ``timing.PEAK_DEGREES_S`` along the way the densified keys take (``timing.EASE_PEAK_FACTOR``
+    more where ``eased``; none where ``cut``; 0 or less where it is long enough)."""
+    # each interval's way: its densified steps' largest joint turns added up (a bound on
+    # every joint's own way; one arc cosine per step, not per joint), per interval (a
+    # running sum over all the signs would carry the rounding of the signs before into this
+    # one's intervals): the last key is the last dense one
+    nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
+    way = np.degrees(np.add.reduceat(2 * np.arccos(np.clip(nearest, 0.0, 1.0)), where[:-1]))
+    needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
+    return np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
 
 
 def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.ndarray,
