@@ -8,13 +8,13 @@ from hypothesis import strategies as st
 
 from slcompile.body import load_skeleton
 from slcompile.body.limits import apply_limits, quaternion_from_euler
+from slcompile.ir.pose import JointKeys
 from slcompile.pipeline import check
 from slcompile.resolve import resolve
 from slcompile.solve import solve_arm
 from slcompile.solve.arms import hand_orientations, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.ir.pose import JointKeys
 from slcompile.solve.motion import merge_shared, solve_plans
 from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.timing import minimum_jerk
@@ -149,7 +149,7 @@ def test_a_shrug_composed_onto_the_arms_clavicle_stays_within_the_limits():
     joints, rotations, face, clamped = merge_shared((joint,), times, arm[None], (shrug,),
                                                     SKELETON)
     assert joints == (joint,) and [t.joints for t in face] == [("skullbase",)]
-    limited, report = apply_limits({joint: rotations[0]}, SKELETON)
+    _, report = apply_limits({joint: rotations[0]}, SKELETON)
     assert report.count == 0, "every composed key is within the limits"
     assert clamped == 2  # 20 + 45 and 20 + 35 are past 50; 20 + 20 is not
     np.testing.assert_allclose(angles_between(rotations[0], arm), np.radians([20.0, 5.0, 15.0]),

@@ -23,7 +23,7 @@ UNIT_TOLERANCE = 1e-3
 
 _GIMBAL = 1e-9  # cos(middle angle) below which the first and last angle cannot be told apart
 _NEAR_GIMBAL = 1e-6  # ... below which the split at the lock is tried too (see _clamp_joint)
-_LOCK_CLAMP = np.sin(np.radians(10.0))  # cos b below which a clamp may go to the lock instead
+_LOCK_CLAMP = np.sin(np.radians(10.0))  # cos b below which a clamp may slide the split instead
 _EVEN_ORDERS = ("xyz", "yzx", "zxy")
 _TWO_PI = 2 * np.pi
 
@@ -176,9 +176,10 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     and that rotation is at most ``tolerance`` away; otherwise it is replaced by the clamped best
     split at the lock, which moves it by about cos b rather than by however far a and c are out.
     Within ten degrees of the lock (cos b < ``_LOCK_CLAMP``) a rotation outside is replaced by
-    whichever moves it less: its own triple clamped, or the best split at the lock clamped (half
-    a degree from the lock, the first can be a turn of 30 degrees where the second is one of
-    half a degree).
+    whichever moves it less: its own triple clamped, or its own b with the best split of a and
+    c at the lock, clamped (half a degree from the lock, the first can be a turn of 30 degrees
+    where the second is one of half a degree; keeping b keeps the triple well-defined for the
+    interpolation that starts from it).
     """
     unit = quats / np.linalg.norm(quats, axis=-1, keepdims=True)
     first = euler_from_quaternion(unit, order)
@@ -216,14 +217,12 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
         near = np.flatnonzero(cos_b[outside] < _LOCK_CLAMP)
         if len(near):
             rows = np.flatnonzero(outside)[near]
-            # the best split of the first and last angle, with the rotation's own middle one
-            # (off the lock, so that its triple stays well-defined for interpolation)
             split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
             split[:, 1] = first[rows, 1]
-            at_lock = quaternion_from_euler(_clamp_circular(split, lo[rows], hi[rows]), order)
-            nearer = _angle_between(requested[near], at_lock) < distance[near]
-            target[near[nearer]] = at_lock[nearer]
-            distance[near[nearer]] = _angle_between(requested[near[nearer]], at_lock[nearer])
+            slid = quaternion_from_euler(_clamp_circular(split, lo[rows], hi[rows]), order)
+            nearer = _angle_between(requested[near], slid) < distance[near]
+            target[near[nearer]] = slid[nearer]
+            distance[near[nearer]] = _angle_between(requested[near[nearer]], slid[nearer])
         target[np.sum(requested * target, axis=-1) < 0] *= -1  # keep the caller's hemisphere
         result[outside] = target
         moved[outside] = distance

@@ -146,8 +146,9 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
     else:
         merge_clamped = 0
     tracks.extend(face)
+    clamped = sum(s.clamped for s in signs) + face_clamped + merge_clamped
     extras = {"source": " ".join(s.plan.source for s in signs), "signs": described,
-              "segments": segments, "clamped": sum(s.clamped for s in signs) + face_clamped + merge_clamped}
+              "segments": segments, "clamped": clamped}
     return Clip(name, tuple(tracks), extras)
 
 
