@@ -135,6 +135,8 @@ FOUND = {
     "two signs' head tilts added up": [
         "M535x542S35000499x430S2f807503x431S1072f480x477S16319478x516S3092a435x442",
         "M572x559S3091a527x509S16217481x533"],
+    "a slerp passing near the shoulder's lock between two checked middles": [
+        "M582x565S32113494x467S37023528x550S14930445x464S3791f469x527S1e822507x498"],
     "a transition whose densified way is longer than its turn (1,531 degrees/s)": [
         "M525x559S17711498x491S3712a461x504S37008465x497S2fa00514x552S1f517431x468"
         "S1fc2f496x433S1bc0c435x494",

@@ -116,6 +116,23 @@ def test_the_viewers_slerp_stays_within_the_limits_across_gimbal_lock():
         assert np.degrees(angles_between(clamped["r_shoulder"], poses)).max() < 0.5
 
 
+def test_the_viewers_slerp_stays_within_the_limits_where_it_passes_the_lock():
+    # a random sign's right shoulder from rest to its first hold (zxy: x 0 to -98.6, an eased
+    # transition): four steps were cleared at their middles, while a slerp 20% into the last
+    # passed near the lock and left the box by 0.8 degrees; every point of every step is
+    # checked here, by how far the limits would turn it
+    order = SKELETON.limits_of("r_shoulder").order
+    ends = quaternion_from_euler(np.radians([[0.0, 0.0, 0.0], [-36.7, -98.6, 127.1]]), order)
+    between = PoseInterpolator(SKELETON, ("r_shoulder",))
+    dense, _, _ = between.densify(ends[:, None], np.array([0.0, 26.0]), np.array([True]),
+                                  least=7)
+    fractions = np.linspace(0.0, 1.0, 41)[:, None, None]
+    points = slerp(np.broadcast_to(dense[:-1, 0], (41, len(dense) - 1, 4)),
+                   np.broadcast_to(dense[1:, 0], (41, len(dense) - 1, 4)), fractions)
+    clamped, _ = apply_limits({"r_shoulder": points.reshape(-1, 4)}, SKELETON)
+    assert np.degrees(angles_between(clamped["r_shoulder"], points.reshape(-1, 4))).max() < 0.5
+
+
 def test_minimum_jerk_rises_and_falls():
     t = np.linspace(0, 1, 101)
     s = minimum_jerk(t)

@@ -147,6 +147,13 @@ def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     return outside
 
 
+def clamp_distance(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """How far (radians) :func:`apply_limits` would turn each of the unit quaternions (N, 4)
+    to bring it into the box [lo, hi] (N, 3) of Euler ``order`` (0 for those inside): unlike a
+    triple's excess over its box, this stays a true distance near gimbal lock."""
+    return _clamp_rows(quats, order, lo, hi, 0.0)[2]
+
+
 def check_quaternions(value: ArrayLike, name: str = "rotation") -> np.ndarray:
     """``value`` as a float64 array of shape (..., 4) of unit quaternions, or ValueError."""
     quats = np.array(value, dtype=np.float64)

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import euler_in_box, outside_box, quaternion_from_euler
+from slcompile.body.limits import (clamp_distance, euler_in_box, outside_box,
+                                   quaternion_from_euler)
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
@@ -37,6 +38,12 @@ LOCK_NEARNESS = np.sin(np.radians(10.0))
 checked, not bounded (as are those of an interval whose middle angle crosses the lock)."""
 LOCK_DOUBLINGS = 4
 """Times the steps of an interval near gimbal lock are doubled while its slerps leave the box."""
+LOCK_SAMPLES = 16
+"""A step passing near gimbal lock is checked at its sixteenths (a slerp passing near the lock
+strays in a spike a tenth of the step wide: 0.8 degrees at 0.2, none at 0.25)."""
+LOCK_PASS = np.sin(np.radians(5.0))
+"""The cosine of a step's middle angle at an end below which (or a step across the lock) the
+step is checked along its length, not at its middle only."""
 SLERP_PRODUCT = 0.02
 """Largest product of two Euler-angle changes (radians squared) between neighbouring keys:
 the slerp between them strays from the limits' box by about an eighth of it (measured: 0.127
@@ -258,17 +265,22 @@ class PoseInterpolator:
         for _ in range(LOCK_DOUBLINGS):
             if not len(pairs):
                 return
-            inside = self._slerps_inside(angles, checked, pairs, needed[pairs], eased[pairs])
+            inside = self._slerps_inside(angles, checked, pairs, needed[pairs], eased[pairs],
+                                         near_lock=True)
             pairs = pairs[~inside]
             needed[pairs] *= 2
 
     def _slerps_inside(self, angles: dict, coupled: dict, pairs: np.ndarray,
-                       counts: np.ndarray, eased: np.ndarray) -> np.ndarray:
+                       counts: np.ndarray, eased: np.ndarray, near_lock: bool = False
+                       ) -> np.ndarray:
         """For the intervals ``pairs`` (after key ``pairs[i]``), split into ``counts[i]``
         steps (at minimum-jerk fractions where ``eased``), whether a viewer's slerp between
         the steps stays within the box of every joint that the bound does not already clear
         (``coupled``: its products per interval and joint), up to ``INSIDE_RADIANS`` halfway
-        through each step (where a slerp strays furthest)."""
+        through each step (where a slerp strays furthest).  ``near_lock``: the intervals are
+        near gimbal lock, where a slerp strays in a narrow spike as it passes the lock: a step
+        that passes it or ends within ``LOCK_PASS`` of it is checked along its length too
+        (:meth:`_strays_along`)."""
         inside = np.ones(len(pairs), bool)
         for order in self._groups:
             if order is None:
@@ -284,14 +296,43 @@ class PoseInterpolator:
             fraction = np.where(eased[interval][entry], minimum_jerk(uniform), uniform)
             pair, moving = pairs[interval][entry], joint[entry]
             first = angles[order][pair, moving]
-            quats = quaternion_from_euler(
-                first + fraction[:, None] * (angles[order][pair + 1, moving] - first), order)
+            steps = first + fraction[:, None] * (angles[order][pair + 1, moving] - first)
+            quats = quaternion_from_euler(steps, order)
             starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
             strays = outside_box(_halfway(quats[starts], quats[starts + 1]), order,
                                  lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
+            if near_lock:
+                # the steps that pass the lock or end within LOCK_PASS of it are sampled
+                # along their length, by how far the limits would turn each point
+                b0, b1 = steps[starts, 1], steps[starts + 1, 1]
+                close = np.flatnonzero(
+                    ((np.abs(b0) - np.pi / 2) * (np.abs(b1) - np.pi / 2) < 0)
+                    | (np.minimum(np.abs(np.cos(b0)), np.abs(np.cos(b1))) < LOCK_PASS))
+                strays[close] |= self._strays_along(order, quats[starts[close]],
+                                                    quats[starts[close] + 1],
+                                                    moving[starts[close]])
             inside[interval[entry[starts]][strays]] = False
         return inside
+
+
+    def _strays_along(self, order: str, q0: np.ndarray, q1: np.ndarray, joint: np.ndarray
+                      ) -> np.ndarray:
+        """Whether the slerp from q0 to q1 (N, 4; joints ``joint`` of Euler ``order``) leaves
+        the joint's box by more than ``INSIDE_RADIANS`` at any of its ``LOCK_SAMPLES``-ths, by
+        how far the limits would turn it (:func:`clamp_distance`; a point whose triple is
+        within the tolerance of its box is that near it, as the angles' excess bounds the
+        turn, so only the others are measured)."""
+        lo, hi = self._boxes[order]
+        share = np.arange(1, LOCK_SAMPLES)[:, None, None] / LOCK_SAMPLES
+        shape = (LOCK_SAMPLES - 1, len(q0), 4)
+        points = slerp(np.broadcast_to(q0, shape), np.broadcast_to(q1, shape),
+                       share).reshape(-1, 4)
+        box = np.tile(joint, LOCK_SAMPLES - 1)
+        far = outside_box(points, order, lo[box], hi[box], INSIDE_RADIANS)
+        out = np.flatnonzero(far)
+        far[out] = clamp_distance(points[out], order, lo[box[out]], hi[box[out]]) > INSIDE_RADIANS
+        return far.reshape(LOCK_SAMPLES - 1, -1).any(axis=0)
 
 
 def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
