@@ -315,7 +315,6 @@ class PoseInterpolator:
             inside[interval[entry[starts]][strays]] = False
         return inside
 
-
     def _strays_along(self, order: str, q0: np.ndarray, q1: np.ndarray, joint: np.ndarray
                       ) -> np.ndarray:
         """Whether the slerp from q0 to q1 (N, 4; joints ``joint`` of Euler ``order``) leaves
