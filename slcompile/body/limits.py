@@ -227,9 +227,10 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
             split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
             split[:, 1] = first[rows, 1]
             slid = quaternion_from_euler(_clamp_circular(split, lo[rows], hi[rows]), order)
-            nearer = _angle_between(requested[near], slid) < distance[near]
+            slid_distance = _angle_between(requested[near], slid)
+            nearer = slid_distance < distance[near]
             target[near[nearer]] = slid[nearer]
-            distance[near[nearer]] = _angle_between(requested[near[nearer]], slid[nearer])
+            distance[near[nearer]] = slid_distance[nearer]
         target[np.sum(requested * target, axis=-1) < 0] *= -1  # keep the caller's hemisphere
         result[outside] = target
         moved[outside] = distance

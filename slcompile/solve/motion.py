@@ -31,7 +31,8 @@ from slcompile.solve.quaternions import angles_between
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
-__all__ = ["BATCH", "MotionOptions", "SolvedSign", "frames_to_add", "keyed_groups", "solve_plans"]
+__all__ = ["BATCH", "MotionOptions", "SolvedSign", "frames_to_add", "keyed_groups", "solve_plans",
+           "stretched"]
 
 BATCH = 512
 """Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
@@ -194,17 +195,25 @@ def _slowed(laid: Laid, dense: np.ndarray, frames: np.ndarray, where: np.ndarray
     slow = np.flatnonzero(added > 0)
     if not len(slow):
         return laid, dense, frames, where
-    frames = frames.copy()
     segments, spans, end = [dict(s) for s in laid.segments], \
         [list(s) for s in laid.phase_spans], laid.end
-    for k in slow[::-1]:  # from the last: the frames before each stay where they are
+    for k in slow[::-1]:
+        segments, spans, end = _later(segments, spans, end, laid.frames[k + 1], added[k])
+    return laid._replace(segments=tuple(segments), phase_spans=tuple(map(tuple, spans)),
+                         end=end), dense, stretched(frames, where, added), where
+
+
+def stretched(frames: np.ndarray, where: np.ndarray, added: np.ndarray) -> np.ndarray:
+    """Densified key frames (D,) with each interval between the keys at ``where`` made
+    ``added[k]`` frames longer where that is positive (its keys spread over the longer time,
+    every later one moved by the time added)."""
+    frames = frames.copy()
+    for k in np.flatnonzero(added > 0)[::-1]:  # from the last: the frames before stay put
         first, last = where[k], where[k + 1]
         a, b = frames[first], frames[last]
         frames[first:last + 1] = a + (frames[first:last + 1] - a) * (b - a + added[k]) / (b - a)
         frames[last + 1:] += added[k]
-        segments, spans, end = _later(segments, spans, end, laid.frames[k + 1], added[k])
-    return laid._replace(segments=tuple(segments), phase_spans=tuple(map(tuple, spans)),
-                         end=end), dense, frames, where
+    return frames
 
 
 def _turn_frames(a: np.ndarray, b: np.ndarray, fps: float) -> float:

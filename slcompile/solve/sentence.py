@@ -22,7 +22,7 @@ from slcompile.solve.body import BodyModel
 from slcompile.solve.clearance import TorsoClearance
 from slcompile.solve.kinematics import forward_kinematics
 from slcompile.solve.motion import (CLEARANCE_ROUNDS, MotionOptions, SolvedSign, frames_to_add,
-                                    keyed_groups, merge_shared)
+                                    keyed_groups, merge_shared, stretched)
 from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.quaternions import angles_between
 
@@ -189,17 +189,9 @@ def _transitions(between: PoseInterpolator, full: list[np.ndarray], spans: list,
                                                     least=least, cut=cut)
         # a leg whose densified way turns a joint faster than the peak speed is made longer
         # (its keys spread over the longer time), as a sign's own intervals are
-        added = frames_to_add(dense, where, times, eased, cut, fps)
-        shift = 0.0
-        dense_times = dense_times.copy()
-        for k in range(len(times) - 1):
-            a, b = times[k], times[k + 1]
-            inside = slice(where[k] + 1, where[k + 1] + 1)
-            stretched = b - a + max(added[k], 0.0)
-            dense_times[inside] = a + shift + (dense_times[inside] - a) * stretched / (b - a)
-            times[k] += shift
-            shift += stretched - (b - a)
-        times[-1] += shift
+        dense_times = stretched(dense_times, where,
+                                frames_to_add(dense, where, times, eased, cut, fps))
+        times = dense_times[where]
     else:
         dense, dense_times, where = np.stack(poses), times, np.arange(len(poses))
     done = []
