@@ -152,3 +152,14 @@ def test_signs_that_once_were_implausible_are_plausible(signs):
     _, output, count = compiled(" ".join(signs))
     assert accounted_for(output, count) and output.clips == count + (count > 1)
     assert plausible_but_for_the_torso(output.gltf.glb()) == []
+
+
+def test_a_step_whose_slerp_dips_nearer_the_lock_than_its_ends_stays_within_the_limits():
+    # on the Woman at 60 fps, the right shoulder's transition across x = -90 (zxy) had a
+    # step ending 9 and 6.4 degrees from the lock whose slerp passed nearer between them and
+    # left the box by 0.9 degrees in a spike the step's sixteenths missed
+    sign = ("M557x579S14b05532x483S37017474x536S1eb02464x443S13955514x543S13d09457x485"
+            "S37540465x531S15249499x468")
+    output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar("woman"),
+                             mesh=False, options=CompileOptions(fps=60.0))
+    assert plausible_but_for_the_torso(output.gltf.glb()) == []

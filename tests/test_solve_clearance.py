@@ -30,6 +30,11 @@ RIGHT_ARM = tuple("r_" + j for j in ARM_JOINTS)
 AFRICAN = "AS1f710S2e300S2f900S33200M527x558S33200482x482S2f900495x524S2e300488x531S1f710507x505"
 """A way between two of its poses goes through the chest (dev dictionary; JOY, here before, no
 longer needs a via since its first hold moves a little so that its palm reads as written)."""
+BEARD = ("M531x560S2ff00482x483S15410516x497S15418469x497S21100516x524S21100470x524"
+         "S2880d506x540S28815473x540")
+"""Dev dictionary, BEARD: both hands come down from the ears to under the chin, each way there
+through the top of the chest; a via that moved out only the arm deeper in left the other
+hand in the chest."""
 TOO_FAST = {  # a stroke's Euler-angle way turned the shoulder at 2,600 and 4,500 degrees/s;
     # not slowed, the shoulder of ISSUES (dev dictionary) turns at 1,900 degrees/s (DAYDREAM
     # and BACK, here before, no longer turn that fast: DAYDREAM touches with its hand turned,
@@ -104,6 +109,10 @@ def test_no_joint_turns_faster_than_the_bound_along_a_stroke(name, monkeypatch):
     monkeypatch.setattr(motion, "_slowed", lambda laid, dense, frames, where, added:
                         (laid, dense, frames, where))
     assert any(p.startswith("speed") for p in plausibility_problems(TOO_FAST[name]))
+
+
+def test_a_via_moves_out_every_hand_that_is_in_the_torso_there():
+    assert plausibility_problems(BEARD) == []
 
 
 def test_a_via_is_solved_within_the_limits_and_moves_the_time_after_it(monkeypatch):

@@ -372,11 +372,25 @@ class TorsoClearance:
                  for i, (f, *_) in found.items()}
         for arm in self._arms:
             moved = [i for i, v in found.items() if v[2] == arm.side]
+            targets = [found[i][3] for i in moved]
+            hands = [found[i][4] for i in moved]
+            # the other arm's hand may be in the torso at the via too (both hands going to
+            # the throat, say): it is moved out there as well, or the via leaves it inside
+            others = sorted(i for i, v in found.items() if v[2] != arm.side)
+            if others:
+                posed = np.array([poses[i] for i in others])
+                wrist, hand = self._wrist_frames(arm, posed[:, arm.columns])
+                points = wrist[:, None] + self._hand_points(arm, posed) @ np.transpose(
+                    hand, (0, 2, 1))
+                push, normal = self._pushes(points)
+                for n in np.flatnonzero(push > 0):
+                    moved.append(others[n])
+                    targets.append(wrist[n] + push[n] * normal[n])
+                    hands.append(hand[n])
             if not moved:
                 continue
             elbow = np.array([poses[i][arm.columns[2]] for i in moved])
-            solved = solve_arms(self.skeleton, arm.side, np.array([found[i][3] for i in moved]),
-                                np.array([found[i][4] for i in moved]),
+            solved = solve_arms(self.skeleton, arm.side, np.array(targets), np.array(hands),
                                 pronation=2 * np.arctan2(elbow[:, 2], elbow[:, 0]))
             prefix = "r_" if arm.side == "right" else "l_"
             for n, i in enumerate(moved):

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import (clamp_distance, euler_in_box, outside_box,
-                                   quaternion_from_euler)
-from slcompile.body.skeleton import Skeleton
+from slcompile.body.limits import (clamp_distance, euler_in_box, matrix_from_quaternion,
+                                   outside_box, quaternion_from_euler)
+from slcompile.body.skeleton import AXES, Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
 
@@ -41,9 +41,13 @@ LOCK_DOUBLINGS = 4
 LOCK_SAMPLES = 16
 """A step passing near gimbal lock is checked at its sixteenths (a slerp passing near the lock
 strays in a spike a tenth of the step wide: 0.8 degrees at 0.2, none at 0.25)."""
+NEAREST_SPREAD = np.arange(-3, 4) / 96
+"""Fractions around where a step's slerp comes nearest the lock at which it is checked too: the
+spike is there, and can be narrower than a sixteenth (0.9 degrees out at a point the
+sixteenths missed)."""
 LOCK_PASS = np.sin(np.radians(5.0))
-"""The cosine of a step's middle angle at an end below which (or a step across the lock) the
-step is checked along its length, not at its middle only."""
+"""The cosine of the middle angle below which a step's slerp, anywhere along it, is checked
+along its length, not at its middle only."""
 SLERP_PRODUCT = 0.02
 """Largest product of two Euler-angle changes (radians squared) between neighbouring keys:
 the slerp between them strays from the limits' box by about an eighth of it (measured: 0.127
@@ -305,33 +309,83 @@ class PoseInterpolator:
             if near_lock:
                 # the steps that pass the lock or end within LOCK_PASS of it are sampled
                 # along their length, by how far the limits would turn each point
-                b0, b1 = steps[starts, 1], steps[starts + 1, 1]
-                close = np.flatnonzero(
-                    ((np.abs(b0) - np.pi / 2) * (np.abs(b1) - np.pi / 2) < 0)
-                    | (np.minimum(np.abs(np.cos(b0)), np.abs(np.cos(b1))) < LOCK_PASS))
+                # (the nearest the slerp itself comes: one can dip nearer than either end),
+                # and around where it comes nearest, where the spike is
+                sine, nearest = _lock_sine_along(order, quats[starts], quats[starts + 1])
+                close = np.flatnonzero(sine > np.sqrt(1 - LOCK_PASS ** 2))
                 strays[close] |= self._strays_along(order, quats[starts[close]],
                                                     quats[starts[close] + 1],
-                                                    moving[starts[close]])
+                                                    moving[starts[close]], nearest[close])
             inside[interval[entry[starts]][strays]] = False
         return inside
 
-    def _strays_along(self, order: str, q0: np.ndarray, q1: np.ndarray, joint: np.ndarray
-                      ) -> np.ndarray:
+    def _strays_along(self, order: str, q0: np.ndarray, q1: np.ndarray, joint: np.ndarray,
+                      nearest: np.ndarray) -> np.ndarray:
         """Whether the slerp from q0 to q1 (N, 4; joints ``joint`` of Euler ``order``) leaves
-        the joint's box by more than ``INSIDE_RADIANS`` at any of its ``LOCK_SAMPLES``-ths, by
-        how far the limits would turn it (:func:`clamp_distance`; a point whose triple is
-        within the tolerance of its box is that near it, as the angles' excess bounds the
-        turn, so only the others are measured)."""
+        the joint's box by more than ``INSIDE_RADIANS`` at any of its ``LOCK_SAMPLES``-ths or
+        within ``NEAREST_SPREAD`` of ``nearest`` (N,: the fraction where it comes nearest the
+        lock), by how far the limits would turn it (:func:`clamp_distance`; a point whose
+        triple is within the tolerance of its box is that near it, as the angles' excess
+        bounds the turn, so only the others are measured)."""
         lo, hi = self._boxes[order]
-        share = np.arange(1, LOCK_SAMPLES)[:, None, None] / LOCK_SAMPLES
-        shape = (LOCK_SAMPLES - 1, len(q0), 4)
+        share = np.concatenate([
+            np.broadcast_to(np.arange(1, LOCK_SAMPLES)[:, None] / LOCK_SAMPLES,
+                            (LOCK_SAMPLES - 1, len(q0))),
+            np.clip(nearest[None] + NEAREST_SPREAD[:, None], 0.0, 1.0)])
+        shape = (len(share), len(q0), 4)
         points = slerp(np.broadcast_to(q0, shape), np.broadcast_to(q1, shape),
-                       share).reshape(-1, 4)
-        box = np.tile(joint, LOCK_SAMPLES - 1)
+                       share[..., None]).reshape(-1, 4)
+        box = np.tile(joint, len(share))
         far = outside_box(points, order, lo[box], hi[box], INSIDE_RADIANS)
         out = np.flatnonzero(far)
         far[out] = clamp_distance(points[out], order, lo[box[out]], hi[box[out]]) > INSIDE_RADIANS
-        return far.reshape(LOCK_SAMPLES - 1, -1).any(axis=0)
+        return far.reshape(len(share), -1).any(axis=0)
+
+
+def _lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """The largest |sin| of the middle angle of Euler ``order`` along the slerp from q0 to q1
+    (N, 4 each), and the fraction of the way where it is, exactly: the sine is an entry of
+    the rotation matrix, a quadratic form in the quaternion, so along the arc q0 cos t +
+    u sin t it is a + r cos(2 t - phi), whose extremes are found in closed form (1 where the
+    slerp passes the lock)."""
+    form = _SINE_FORMS[order]
+    q1 = np.where(np.sum(q0 * q1, axis=-1, keepdims=True) < 0, -q1, q1)
+    cos = np.clip(np.sum(q0 * q1, axis=-1), -1.0, 1.0)
+    angle = np.arccos(cos)
+    along = q1 - cos[:, None] * q0
+    norm = np.linalg.norm(along, axis=-1, keepdims=True)
+    u = np.where(norm > 1e-12, along / np.maximum(norm, 1e-12), 0.0)
+    a, b, c = (np.einsum("ni,ij,nj->n", x, form, y) for x, y in ((q0, q0), (q0, u), (u, u)))
+    mean, r, phi = (a + c) / 2, np.hypot((a - c) / 2, b), np.arctan2(b, (a - c) / 2)
+    # 2t runs over [0, 2 angle]: its ends and the extremes phi + k pi inside
+    ends = np.stack([np.zeros_like(angle), 2 * angle], axis=-1)
+    turns = np.clip(phi[:, None] + np.pi * np.arange(-2, 3), 0.0, 2 * angle[:, None])
+    twice = np.concatenate([ends, turns], axis=-1)
+    sine = np.abs(mean[:, None] + r[:, None] * np.cos(twice - phi[:, None]))
+    best = np.argmax(sine, axis=-1)
+    rows = np.arange(len(q0))
+    return sine[rows, best], np.where(angle > 0, twice[rows, best] / np.maximum(
+        2 * angle, 1e-300), 0.0)
+
+
+def _sine_form(order: str) -> np.ndarray:
+    """The symmetric 4x4 form F with q^T F q = the rotation-matrix entry that
+    :func:`~slcompile.body.limits.euler_from_quaternion` takes the middle angle's sine from,
+    up to sign (row ``order[2]``, column ``order[0]``): an off-diagonal entry, quadratic in
+    (w, x, y, z)."""
+    first, last = AXES.index(order[0]), AXES.index(order[2])
+    basis = np.eye(4)
+
+    def entry(q):
+        return matrix_from_quaternion(q[None])[0, last, first]
+
+    return np.array([[(entry(basis[m] + basis[n]) - entry(basis[m]) - entry(basis[n])) / 2
+                      if m != n else entry(basis[m]) for n in range(4)] for m in range(4)])
+
+
+_SINE_FORMS = {order: _sine_form(order) for order in ("xyz", "xzy", "yxz", "yzx", "zxy",
+                                                       "zyx")}
 
 
 def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:

@@ -25,27 +25,37 @@ SIDES = ("right", "left")
 PAIR_ROUNDS = 2
 """Passes of pushing: a re-solved arm may turn the hand and sink another of its points."""
 KEPT_WRIST_M = 0.02
-KEPT_HAND_RADIANS = np.radians(10.0)
+KEPT_HAND_RADIANS = np.radians(20.0)
 """A moved sign is kept only if every moved wrist reaches its place this nearly and each
-touching hand stays this near and this little turned where it was on the other hand (else
-the touches between the hands open)."""
+touching hand stays this near and this little turned where it was on the other hand."""
+KEPT_GAP_M = 0.01
+"""... and if no touch opens by more than this: the nearest points of the two hands at most
+this much further apart than before the move (a hand turned a little about its wrist keeps
+its touch where the turn is about the touching point, and opens it where it is not: on the
+dev dictionary, a bound on the turn alone let a touch open by 3 cm, to 5 cm, or refused one
+turned 11 degrees that kept it; the moves kept open none by more than 0.9 cm)."""
 KEPT_OWN_RADIANS = np.radians(20.0)
 """How far each moved hand may turn from the way it was (its palm and fingers as written)."""
 
 
 def torso_pushes(body: BodyModel, side: str, rows: list, wrist: np.ndarray,
-                 hand: np.ndarray) -> np.ndarray:
+                 hand: np.ndarray, forward: bool = False) -> np.ndarray:
     """For solved rows (their wrists (N, 3) and hand orientations (N, 3, 3)), the move (N, 3)
-    that takes every hand point kept out of the torso outside it (0 for rows outside)."""
+    that takes every hand point kept out of the torso outside it (0 for rows outside): out
+    along the torso's normal, or, ``forward``, straight forward (+Z)."""
     table, which = hand_point_table(body, side, rows)
     points = wrist[:, None] + np.einsum("nij,nkj->nki", hand, table[which][:, TORSO_COLUMNS])
+    if forward:
+        ahead = np.zeros((len(points), 3))
+        ahead[:, 2] = body.torso_exit(points, TORSO_MARGINS_M).max(axis=-1)
+        return ahead
     return body.torso_way_out(points, TORSO_MARGINS_M)
 
 
-def _pushes(keys: list[tuple[int, str]], samples, results, body: BodyModel
-            ) -> list[tuple[tuple[int, str], np.ndarray]]:
+def _pushes(keys: list[tuple[int, str]], samples, results, body: BodyModel,
+            forward: bool = False) -> list[tuple[tuple[int, str], np.ndarray]]:
     """Per key (in order) with a sample placed on the other hand, the :func:`torso_pushes` of
-    those samples: worked out in one call per side."""
+    those samples (``forward`` or not): worked out in one call per side."""
     found: dict[tuple[int, str], np.ndarray] = {}
     for side in SIDES:
         mine = [(key, [i for i, r in enumerate(samples[key]) if r.site == "other_hand"])
@@ -56,7 +66,7 @@ def _pushes(keys: list[tuple[int, str]], samples, results, body: BodyModel
         rows = [samples[key][i] for key, placed in mine for i in placed]
         wrist = np.concatenate([results[key].wrist[placed] for key, placed in mine])
         hand = np.concatenate([results[key].hand[placed] for key, placed in mine])
-        push = torso_pushes(body, side, rows, wrist, hand)
+        push = torso_pushes(body, side, rows, wrist, hand, forward)
         ends = np.cumsum([len(placed) for _, placed in mine])
         for (key, _), part in zip(mine, np.split(push, ends[:-1])):
             found[key] = part
@@ -67,66 +77,109 @@ def keep_pairs_out_of_torso(keys: list[tuple[int, str]], samples, results,
                             body: BodyModel) -> None:
     """Move out of the torso each sign of ``keys`` (hands that touch the other hand) whose
     touching hand sinks into it: both hands, every sample, by the largest push any of its
-    touches needs (``results`` are overwritten row by row)."""
+    touches needs, out along the torso's normal or, where the arms cannot take that move
+    with the touches kept (a pair beside the chest pushed sideways, say), straight forward
+    (``results`` are overwritten row by row)."""
     for _ in range(PAIR_ROUNDS):
-        moves: dict[int, np.ndarray] = {}
-        for key, push in _pushes(keys, samples, results, body):
-            largest = push[np.argmax(np.einsum("ni,ni->n", push, push))]
-            if largest.any() and (key[0] not in moves
-                                  or largest @ largest > moves[key[0]] @ moves[key[0]]):
-                moves[key[0]] = largest
-        moves = {plan: move for plan, move in moves.items()
-                 if not any(r.contact and r.site != "other_hand" for side in SIDES
-                            for r in samples.get((plan, side), ()))}
-        if not moves:
+        moved_any = False
+        left = keys
+        for forward in (False, True):
+            done = _move_pairs(left, samples, results, body, forward)
+            moved_any |= bool(done)
+            left = [key for key in left if key[0] not in done]
+        if not moved_any:
             return
-        # the other hand first; a hand touching it then goes where it was on it, so that
-        # the touch holds however the other hand's arm turned it to take the move
-        touching = {plan: [side for side in SIDES if any(
-            r.site == "other_hand" for r in samples.get((plan, side), ()))] for plan in moves}
-        first = [((plan, side), None) for plan in sorted(moves) for side in SIDES
-                 if samples.get((plan, side)) and (touching[plan] != [side])]
-        moved = _moved(first, moves, samples, results, body)
-        then = [((plan, side), moved[(plan, SIDES[1 - SIDES.index(side)])])
-                for plan in sorted(moves) for side in touching[plan]
-                if len(touching[plan]) == 1]
-        moved.update(_moved(then, moves, samples, results, body))
-        for plan in sorted(moves):
-            mine = [key for key in moved if key[0] == plan]
-            if all(moved[key][4] for key in mine) and _touches_kept(plan, samples, results,
-                                                                     moved):
-                for key in mine:
-                    out, (arm, wrist, hand, clamped, _) = results[key], moved[key]
-                    out.arm[:], out.wrist[:], out.hand[:] = arm, wrist, hand
-                    out.clamped[:] += clamped
 
 
-def _touches_kept(plan: int, samples, results, moved) -> bool:
-    """Whether every touch of the other hand in ``plan`` keeps, once moved, the touching
-    hand where it was on the other hand: its wrist within ``KEPT_WRIST_M`` and its turn within
-    ``KEPT_HAND_RADIANS`` in the other hand's frame (the other hand as the touch is posed on
-    it: its last sample up to the touch's phase)."""
+def _move_pairs(keys: list[tuple[int, str]], samples, results, body: BodyModel,
+                forward: bool) -> set[int]:
+    """One pass of :func:`keep_pairs_out_of_torso` over ``keys`` with the moves along the
+    torso's normal or ``forward``: the plans moved."""
+    moves: dict[int, np.ndarray] = {}
+    for key, push in _pushes(keys, samples, results, body, forward):
+        largest = push[np.argmax(np.einsum("ni,ni->n", push, push))]
+        if largest.any() and (key[0] not in moves
+                              or largest @ largest > moves[key[0]] @ moves[key[0]]):
+            moves[key[0]] = largest
+    moves = {plan: move for plan, move in moves.items()
+             if not any(r.contact and r.site != "other_hand" for side in SIDES
+                        for r in samples.get((plan, side), ()))}
+    if not moves:
+        return set()
+    # the other hand first; a hand touching it then goes where it was on it, so that
+    # the touch holds however the other hand's arm turned it to take the move
+    touching = {plan: [side for side in SIDES if any(
+        r.site == "other_hand" for r in samples.get((plan, side), ()))] for plan in moves}
+    first = [((plan, side), None) for plan in sorted(moves) for side in SIDES
+             if samples.get((plan, side)) and (touching[plan] != [side])]
+    moved = _moved(first, moves, samples, results, body)
+    then = [((plan, side), moved[(plan, SIDES[1 - SIDES.index(side)])])
+            for plan in sorted(moves) for side in touching[plan]
+            if len(touching[plan]) == 1]
+    moved.update(_moved(then, moves, samples, results, body))
+    done = set()
+    for plan in sorted(moves):
+        mine = [key for key in moved if key[0] == plan]
+        if all(moved[key][4] for key in mine) and _touches_kept(plan, samples, results,
+                                                                 moved, body):
+            for key in mine:
+                out, (arm, wrist, hand, clamped, _) = results[key], moved[key]
+                out.arm[:], out.wrist[:], out.hand[:] = arm, wrist, hand
+                out.clamped[:] += clamped
+            done.add(plan)
+    return done
+
+
+def _touches_kept(plan: int, samples, results, moved, body: BodyModel) -> bool:
+    """Whether every touch of the other hand in ``plan`` holds once moved: the touching hand's
+    wrist within ``KEPT_WRIST_M`` and its turn within ``KEPT_HAND_RADIANS`` of where it was in
+    the other hand's frame (the other hand as the touch is posed on it: its last sample up to
+    the touch's phase), and the hands' nearest points at most ``KEPT_GAP_M`` further apart."""
     for side in SIDES:
         key, other = (plan, side), (plan, SIDES[1 - SIDES.index(side)])
         if key not in moved or other not in moved:
             continue
-        for i, row in enumerate(samples[key]):
-            if row.site != "other_hand":
-                continue
-            j = posed_on(samples[other], row.phase)
-            before = _relative(results[key].wrist[i], results[key].hand[i],
-                               results[other].wrist[j], results[other].hand[j])
-            after = _relative(moved[key][1][i], moved[key][2][i], moved[other][1][j],
-                              moved[other][2][j])
-            if (np.linalg.norm(after[0] - before[0]) > KEPT_WRIST_M
-                    or matrix_angles(after[1], before[1]) > KEPT_HAND_RADIANS):
-                return False
+        touches = [(i, posed_on(samples[other], row.phase))
+                   for i, row in enumerate(samples[key]) if row.site == "other_hand"]
+        if not touches:
+            continue
+        mine, theirs = (np.array(rows) for rows in zip(*touches))
+        before = _relative(results[key].wrist[mine], results[key].hand[mine],
+                           results[other].wrist[theirs], results[other].hand[theirs])
+        after = _relative(moved[key][1][mine], moved[key][2][mine], moved[other][1][theirs],
+                          moved[other][2][theirs])
+        if ((np.linalg.norm(after[0] - before[0], axis=-1) > KEPT_WRIST_M).any()
+                or (matrix_angles(after[1], before[1]) > KEPT_HAND_RADIANS).any()):
+            return False
+        gap_before = _gap(body, key, other, mine, theirs, samples, results[key].wrist,
+                          results[key].hand, results[other].wrist, results[other].hand)
+        gap_after = _gap(body, key, other, mine, theirs, samples, *moved[key][1:3],
+                         *moved[other][1:3])
+        if (gap_after > gap_before + KEPT_GAP_M).any():
+            return False
     return True
 
 
+def _gap(body: BodyModel, key, other, mine: np.ndarray, theirs: np.ndarray, samples,
+         wrist: np.ndarray, hand: np.ndarray, other_wrist: np.ndarray,
+         other_hand: np.ndarray) -> np.ndarray:
+    """Per touch (the rows ``mine`` of ``key`` on the rows ``theirs`` of ``other``), the
+    distance between the nearest hand points of the two hands posed at those wrists."""
+    points = []
+    for k, rows, at, turned in ((key, mine, wrist, hand), (other, theirs, other_wrist,
+                                                           other_hand)):
+        table, which = hand_point_table(body, k[1], [samples[k][i] for i in rows])
+        points.append(at[rows][:, None] + np.einsum("nij,nkj->nki", turned[rows],
+                                                    table[which]))
+    apart = np.linalg.norm(points[0][:, :, None] - points[1][:, None], axis=-1)
+    return apart.min(axis=(1, 2))
+
+
 def _relative(wrist, hand, other_wrist, other_hand) -> tuple[np.ndarray, np.ndarray]:
-    """A hand's wrist and orientation in the frame of the other hand."""
-    return other_hand.T @ (wrist - other_wrist), other_hand.T @ hand
+    """A hand's wrist and orientation in the frame of the other hand (one, or rows of each:
+    (..., 3) and (..., 3, 3))."""
+    turn = np.swapaxes(other_hand, -1, -2)
+    return np.einsum("...ij,...j->...i", turn, wrist - other_wrist), turn @ hand
 
 
 def _moved(hands: list, moves: dict[int, np.ndarray], samples, results, body: BodyModel
