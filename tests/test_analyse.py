@@ -109,6 +109,19 @@ def test_no_head_is_neutral_space():
     assert location.reference == "neutral" and location.site == "neutral"
 
 
+def test_neutral_space_ends_at_the_stomach():
+    """A fingerspelled column (LITERATE's L-I-T-E-R-A-T-E, shortened to L...E): the last letter,
+    written far below, is held no lower than the stomach; the spread across is kept."""
+    from slcompile.lexicon.sites import load_sites
+
+    r = reading("AS1dc20S19220S1fb20S14a20M515x591S1dc20484x408S19220494x439S1fb20495x540"
+                "S14a20470x576")
+    first, last = r.timeline(RIGHT)[0].location, r.timeline(RIGHT)[-1].location
+    assert last.target[1] == load_sites()["stomach"].position[1]
+    assert first.target[1] > load_sites()["neutral"].position[1]
+    assert last.target[0] > first.target[0]  # written further left: toward the signer's left
+
+
 def test_trunk_line_is_a_reference():
     location = reading("M560x560S36d00479x492S15a00490x520").timeline(RIGHT)[0].location
     assert location.reference == "trunk"

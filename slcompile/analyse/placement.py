@@ -28,7 +28,9 @@ circle, the shoulder line, or (with neither written) neutral signing space.
 * **Trunk.** With no head but a shoulder line (trunk group, S36d-S375), offsets are read from the
   line's centre, which stands for the middle of the shoulders.
 * **Neutral.** With neither, the hands are in neutral space in front of the lower chest; their
-  offsets from the centre of the written hands spread them around it.
+  offsets from the centre of the written hands spread them around it, but no lower than the
+  ``neutral_lowest_site`` (the stomach): a hand written further down is a column of writing (a
+  compound, a fingerspelled word), not a hand held at the hips.
 """
 
 from __future__ import annotations
@@ -143,7 +145,8 @@ def locate(point: tuple[float, float], frame: Frame, sites: Mapping[str, Site],
     offset = (round(dx, 2), round(dy, 2))
     if frame.kind == "neutral":
         neutral = sites["neutral"]
-        target = _shift(neutral.position, dx, dy, 0.0)
+        x, y, z = _shift(neutral.position, dx, dy, 0.0)
+        target = (x, max(y, sites[settings.neutral_lowest_site].position[1]), z)
         return Location(site="neutral", reference="neutral", page_offset=offset, target=target,
                         near_site=True)
     page = (frame.head_relative[0] + dx, frame.head_relative[1] + dy)

@@ -22,6 +22,7 @@ class ReadingSettings:
     far_from_body_units: float = 60.0
     side_view_palm: str = "midline"
     clear_of_head_m: float = 0.08
+    neutral_lowest_site: str = "stomach"
 
 
 @functools.cache
