@@ -65,6 +65,21 @@ def test_two_hands_of_one_half_apart_are_two_hands():
     assert [d.code for d in found] == ["SW304"]
 
 
+def test_a_shape_pointing_out_of_its_half_over_another_is_the_other_hand():
+    """THREE-WEEKS: the 3 hand moves across a flat hand written with a right-hand symbol
+    pointing to the signer's right (S15a06), which only a left hand across the body can do;
+    the flat hand is the left hand, drawn unmirrored (SW304)."""
+    sign = read_sign("M527x523S15a06478x511S26506512x494S20e00497x495S11e20472x477")
+    by_side, found = assign_hands(sign, sign.symbols, False, None, frozenset({Side.RIGHT}))
+    assert [h.symbol.key for h in by_side[Side.RIGHT]] == ["S11e20"]
+    assert [h.symbol.key for h in by_side[Side.LEFT]] == ["S15a06"]
+    assert [d.code for d in found] == ["SW304"]
+    # a movement between them in the prefix: one hand changing shape
+    changing = read_sign("AS15a06S22a04S11e20M600x600S15a06490x480S22a04495x500S11e20490x520")
+    by_side, found = assign_hands(changing, changing.symbols, False, None)
+    assert len(by_side[Side.RIGHT]) == 2 and not by_side[Side.LEFT] and found == []
+
+
 def test_one_hand_written_twice_is_ordered_by_the_prefix():
     sign = read_sign("AS20300S22a04S14c20M600x600S14c20490x440S20300490x500S22a04495x475")
     by_side, found = assign_hands(sign, sign.symbols, False, None)

@@ -73,8 +73,10 @@ def test_every_sign_is_analysed(dictionary):
     counts = Counter(d.code for d in checked.document.diagnostics)
     # SW305 (out of reach): 111 while every hand was read against the first head circle and
     # one at its own shoulder at the shoulder; 92 against the nearest circle, in front of it;
-    # 77 with neutral space ending at the stomach (no hand written far below held at the hips)
-    assert counts == {"SW302": 346, "SW304": 307, "SW205": 230, "SW306": 153, "SW303": 14,
+    # 77 with neutral space ending at the stomach (no hand written far below held at the hips);
+    # SW304 307 -> 491 (SW302 346 -> 338) with a shape pointing out of its half read as the
+    # other hand
+    assert counts == {"SW302": 338, "SW304": 491, "SW205": 230, "SW306": 153, "SW303": 14,
                       "SW305": 77, "SW301": 89, "SW307": 20, "SW105": 14, "SW103": 1}
     warned = {(d.entry, d.span.start) for d in checked.document.diagnostics if d.span}
     for (number, position), reading in checked.readings.items():

@@ -9,7 +9,11 @@ Rules (each documented in ``lexicon/README-reading.md``):
   (their boxes do not overlap horizontally) and the temporal prefix does not put a movement
   between them, they are two hands, the one further right on the page the right hand, when an
   arrow moves the other hand (confirmed) or they are the same symbol (warning SW304, a guess);
-  two different shapes with no arrow are one hand changing shape.
+  two different shapes with no arrow are one hand changing shape.  Before that, of two
+  different shapes one written with its fingers straight out from its own half (rotation 6 of
+  a right-hand symbol, e of a left-hand one) is the other hand drawn unmirrored (a base hand
+  across the body: THREE-WEEKS, SOCCER), unless the prefix puts a movement between them
+  (warning SW304).
 * **One shape drawn unmirrored for both hands.** A hand with two or more symbols more than the
   other hand, two of them the same shape side by side (one height, apart, nothing of that hand
   written or listed in the prefix between them), gives the copy nearer the other hand's
@@ -149,7 +153,23 @@ def assign_hands(sign: Sign, symbols: tuple[Symbol, ...], left_handed: bool, ent
             by_side = {side: [dominant._replace(side=side)],
                        side.other: [other._replace(side=side.other)]}
             break
-        if not _apart(*one_half) or _prefix_moves_between(sign, one_half):
+        if _prefix_moves_between(sign, one_half):
+            continue
+        across = [h for h in one_half if _points_outward(h.symbol)]
+        if len(across) == 1 and one_half[0].symbol.base != one_half[1].symbol.base:
+            # one of two shapes written pointing straight out from its own side: a base hand
+            # across the body, the other hand's, drawn unmirrored (on the page also beside the
+            # other shape on its own side: 6 more finger directions read on the dev dictionary
+            # than when kept to the other hand's side)
+            (crossing,) = across
+            own = one_half[0] if one_half[1] is crossing else one_half[1]
+            by_side = {side: [own], side.other: [crossing._replace(side=side.other)]}
+            found.append(errors.warning(
+                "SW304", f"a {side.value}-hand symbol points straight out from its side beside "
+                "another shape: read as the other hand, drawn unmirrored", crossing.symbol.span,
+                "write the other hand with a mirrored symbol", entry))
+            break
+        if not _apart(*one_half):
             continue
         changing = one_half[0].symbol.key != one_half[1].symbol.key and not arrows_for
         if changing:  # two different shapes and nothing moving: one hand, shape by shape
@@ -275,6 +295,12 @@ def between_moves(sign: Sign, shapes: list[HandSymbol], moves: list[int]) -> lis
         done = max(done, sum(1 for m in move_places if m < place))
         out.append(done)
     return out
+
+
+def _points_outward(symbol: Symbol) -> bool:
+    """Fingers written straight out from the symbol's own half: rotation 6 of a right-hand
+    symbol (to the signer's right), e of a left-hand one."""
+    return symbol.rotation == (6 if symbol.rotation < 8 else 14)
 
 
 def _apart(a: HandSymbol, b: HandSymbol) -> bool:
