@@ -93,7 +93,8 @@ def without_forward(patch) -> None:
     along_normal = pair_clearance._move_pairs
     patch.setattr(pair_clearance, "_move_pairs",
                   lambda keys, samples, results, body, forward:
-                  set() if forward else along_normal(keys, samples, results, body, forward))
+                  (set(), set()) if forward else along_normal(keys, samples, results, body,
+                                                              forward))
 
 
 def test_a_pair_the_arms_cannot_move_sideways_moves_forward(man):

@@ -81,20 +81,20 @@ def keep_pairs_out_of_torso(keys: list[tuple[int, str]], samples, results,
     with the touches kept (a pair beside the chest pushed sideways, say), straight forward
     (``results`` are overwritten row by row)."""
     for _ in range(PAIR_ROUNDS):
-        moved_any = False
-        left = keys
-        for forward in (False, True):
-            done = _move_pairs(left, samples, results, body, forward)
-            moved_any |= bool(done)
-            left = [key for key in left if key[0] not in done]
-        if not moved_any:
+        tried, done = _move_pairs(keys, samples, results, body, False)
+        failed = tried - done
+        if failed:
+            done |= _move_pairs([key for key in keys if key[0] in failed], samples, results,
+                                body, True)[1]
+        if not done:
             return
 
 
 def _move_pairs(keys: list[tuple[int, str]], samples, results, body: BodyModel,
-                forward: bool) -> set[int]:
+                forward: bool) -> tuple[set[int], set[int]]:
     """One pass of :func:`keep_pairs_out_of_torso` over ``keys`` with the moves along the
-    torso's normal or ``forward``: the plans moved."""
+    torso's normal or ``forward``: the plans whose hands sink (and that touch nothing but the
+    other hand), and those of them moved."""
     moves: dict[int, np.ndarray] = {}
     for key, push in _pushes(keys, samples, results, body, forward):
         largest = push[np.argmax(np.einsum("ni,ni->n", push, push))]
@@ -105,7 +105,7 @@ def _move_pairs(keys: list[tuple[int, str]], samples, results, body: BodyModel,
              if not any(r.contact and r.site != "other_hand" for side in SIDES
                         for r in samples.get((plan, side), ()))}
     if not moves:
-        return set()
+        return set(), set()
     # the other hand first; a hand touching it then goes where it was on it, so that
     # the touch holds however the other hand's arm turned it to take the move
     touching = {plan: [side for side in SIDES if any(
@@ -127,7 +127,7 @@ def _move_pairs(keys: list[tuple[int, str]], samples, results, body: BodyModel,
                 out.arm[:], out.wrist[:], out.hand[:] = arm, wrist, hand
                 out.clamped[:] += clamped
             done.add(plan)
-    return done
+    return set(moves), done
 
 
 def _touches_kept(plan: int, samples, results, moved, body: BodyModel) -> bool:
