@@ -186,16 +186,15 @@ def _timed(plan: Plan, posed: Posed, ways: Ways, options: MotionOptions, hurry: 
                 frame = _ease_into(keys, times, eased, frame, lead, approach)
                 if p == 0 or frame > before:
                     segments.append(_segment(before, frame, "transition"))
-            duration = _stroke_frames(ways.strokes[p], ways.steps[p], phase.weight, len(poses),
-                                      speed, fps)
+            at = _stroke_frames(ways.strokes[p], ways.steps[p], phase.weight, speed, fps)
             start = frame
             if p == 0:
                 first_inner = len(keys)
             for k in range(len(poses)):
                 keys.append(poses[k])
-                times.append(start + round(duration * (k + 1) / len(poses)))
+                times.append(start + int(at[k]))
                 eased.append(False)
-            frame = start + duration
+            frame = start + int(at[-1])
             phase_spans.append((start, frame))
             segments.append(_segment(start, frame, "move", phase))
     if phase_spans:  # too short a sign (a touch, say) holds its last pose longer
@@ -274,12 +273,13 @@ class Ways(NamedTuple):
     """What timing a sign needs of its poses, whatever its speed (a sign timed again faster
     measures nothing again): per phase the transition into it (:func:`_way`; for a move
     phase, of the hands it places without a stroke of their own; None where none is timed),
-    and for a move phase its strokes' (length, turn, passes) and the largest joint turn of one
-    step along its keys (degrees, 0 for a hold); the transition back to rest."""
+    and for a move phase its strokes' (length, turn, passes) and the largest joint turn of
+    each step along its keys (degrees, one per key; none for a hold); the transition back to
+    rest."""
 
     into: list[tuple[float, float] | None]
     strokes: list[list[tuple[float, float, int]]]
-    steps: list[float]
+    steps: list[np.ndarray]
     back: tuple[float, float] | None
 
 
@@ -288,14 +288,14 @@ def _ways(plan: Plan, posed: Posed) -> Ways:
     transition too small to time adds no key)."""
     into: list[tuple[float, float] | None] = []
     strokes: list[list[tuple[float, float, int]]] = []
-    steps: list[float] = []
+    steps: list[np.ndarray] = []
     last, last_wrists = posed.rest, posed.rest_wrists
     for p, phase in enumerate(plan.phases):
         poses, wrist_here = posed.phase_poses[p], posed.wrists[p]
         if phase.kind == "hold":
             into.append(_way(last, poses[0], last_wrists, wrist_here[0]))
             strokes.append([])
-            steps.append(0.0)
+            steps.append(np.zeros(0))
             last = poses[0]
         else:
             joints_set, sides_set = posed.settling[p]
@@ -309,7 +309,7 @@ def _ways(plan: Plan, posed: Posed) -> Ways:
             into.append(way)
             strokes.append([_stroke_measure(h.stroke) for _, h in phase.hands
                             if h.stroke is not None])
-            steps.append(_largest_step(last, poses))
+            steps.append(_steps(last, poses))
             last = poses[-1]
         last_wrists = wrist_here[-1]
     return Ways(into, strokes, steps, _way(last, posed.rest, last_wrists, posed.rest_wrists))
@@ -365,22 +365,32 @@ def _stroke_measure(stroke) -> tuple[float, float, int]:
     return stroke.length, max(turn, curl), stroke.repetition
 
 
-def _largest_step(previous: np.ndarray, poses: np.ndarray) -> float:
-    """The largest joint turn (degrees) from one key to the next, from ``previous`` through
-    ``poses``."""
+def _steps(previous: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """The largest joint turn (degrees) of each step from one key to the next, from
+    ``previous`` through ``poses`` (one per pose; zeros where there is no joint)."""
     if not len(previous):
-        return 0.0
+        return np.zeros(len(poses))
     chain = np.concatenate([previous[None], poses], axis=0)
-    return float(np.degrees(angles_between(chain[:-1], chain[1:])).max(axis=-1).max())
+    return np.degrees(angles_between(chain[:-1], chain[1:])).max(axis=-1)
 
 
-def _stroke_frames(strokes: list[tuple[float, float, int]], step: float, weight: float,
-                   count: int, speed: float, fps: float) -> int:
-    """Frames a move phase of ``count`` keys takes: as long as its slowest stroke
-    (:func:`_stroke_measure`), never so short that a joint turns too fast from key to key
-    (``step``, :func:`_largest_step`)."""
+def _stroke_frames(strokes: list[tuple[float, float, int]], steps: np.ndarray, weight: float,
+                   speed: float, fps: float) -> np.ndarray:
+    """Frames from a move phase's start to each of its keys (one per step of ``steps``,
+    :func:`_steps`): its slowest stroke's time (:func:`_stroke_measure`) spread evenly over
+    the keys, each step at least as long as no joint turns faster than
+    ``timing.PEAK_DEGREES_S`` over it, and a frame.  Only a step that turns far (a hand
+    changing shape within the stroke, say) is slowed, not the whole movement: bounding every
+    step by the largest made such strokes two or three times as long as their paths ask."""
     seconds = 0.0
     for length, turn, passes in strokes:
         seconds = max(seconds, timing.stroke_s(length, turn, passes, speed))
-    seconds = max(seconds * weight, step * count / timing.PEAK_DEGREES_S)
-    return timing.frames(seconds, fps, minimum=count)
+    count = len(steps)
+    each = np.maximum(np.maximum(seconds * weight / count, steps / timing.PEAK_DEGREES_S),
+                      1.0 / fps)
+    if (each == each[0]).all():   # evenly spread, as exactly as frames allow
+        duration = timing.frames(float(each[0] * count), fps, minimum=count)
+        return np.array([round(duration * (k + 1) / count) for k in range(count)])
+    ends = np.cumsum(each)
+    duration = timing.frames(float(ends[-1]), fps, minimum=count)
+    return np.round(duration * ends / ends[-1]).astype(int)
