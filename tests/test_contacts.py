@@ -1,6 +1,7 @@
 """Contacts: which point of the hand touches and with what skin (solve/reach), the touches the
-arm's limits first keep from their site, and which hand a contact star written at an arrowhead
-belongs to (analyse/movement)."""
+arm's limits first keep from their site, which hand a contact star written at an arrowhead
+belongs to (analyse/movement), and which of two hands placed by each other touches
+(resolve)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from slcompile.analyse import analyse
 from slcompile.compiler import choose_avatar, compile_to_gltf
 from slcompile.conformance import judge
 from slcompile.ir.phonology import Articulator
+from slcompile.resolve import resolve
 from slcompile.solve.touch import POINT_NAMES, SKIN_DEPTH_M, Touch
 from slcompile.syntax import parse
 from slcompile.syntax.fsw import read_sign
@@ -95,3 +97,32 @@ def test_touches_reach_their_site_for_the_judge():
                           mesh=False)
     contact = judge(out.gltf.glb(), only=["contact"]).rules["contact"]
     assert contact.judged >= 5 and contact.passed == contact.judged, contact.failures
+
+
+RECTANGLE = "M534x540S10021504x475S10029468x475S20500497x460S24302507x503S2431a467x503S20500494x529"
+"""sgn4 RECTANGLE: the index fingers touch (star 2), trace the rectangle apart and down, and
+touch again at the end (star 5, written for the left hand, while the right stays placed by its
+first touch)."""
+
+
+def test_a_hand_touching_the_hand_placed_by_it_keeps_its_touch():
+    sign = read_sign(RECTANGLE)
+    plan = resolve(sign, analyse(sign), name="rectangle")
+    last = plan.phases[-1]
+    right, left = last.hand("right"), last.hand("left")
+    assert right.key.site == "other_hand" and right.key.contact is None
+    assert left.key.site == "other_hand" and left.key.contact == "touch"
+    assert 5 in left.symbols
+
+
+COINS = ("AS1ce47S15a37S26503S20500S20500S20500S21400M531x523S15a37480x489S1ce47504x485"
+         "S26503492x510S20500489x477S20500478x483S20500469x491S21400513x509")
+"""sgn4 COINS: both hands touch each other at the start; then only the right hand moves."""
+
+
+def test_the_base_hand_of_a_touch_of_both_stays_the_base_while_the_other_moves():
+    sign = read_sign(COINS)
+    plan = resolve(sign, analyse(sign), name="coins")
+    first, *later = [phase.hand("left") for phase in plan.phases]
+    assert first.key.site == "neutral" and first.key.contact is None
+    assert all(h.key.site == "neutral" and h.key.contact is None for h in later)

@@ -220,7 +220,12 @@ def contact_point(handshape: str, kind: str, site: str) -> str:
 def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
                             ) -> dict[str, list[HandPhase]]:
     """When both hands would touch each other in the same phase, the non-dominant one (the
-    second written) is the base and stays where it is written."""
+    second written) is the base and stays where it is written, for as long as it holds that
+    touch.  A non-dominant hand that touches anew the dominant one, where that one only
+    stays placed by it (since an earlier touch, through its strokes), keeps its touch: the
+    dominant hand is solved first, the other then touches it where it is (RECTANGLE: the
+    index fingers meet again at the end); making it the base dropped the contact written
+    for it."""
     sides = list(per_side)
     if len(sides) < 2:
         # a contact with the other hand when there is none: touch the neutral space
@@ -229,8 +234,13 @@ def _contacts_between_hands(per_side: dict[str, list[HandPhase]]
                 for side, phases in per_side.items()}
     first, second = per_side[sides[0]], per_side[sides[1]]
     fixed = []
+    base = None   # the key of the base hand's touch while it holds it
     for a, b in zip(first, second):
-        if a.key.site == "other_hand" and b.key.site == "other_hand":
+        if b.key != base:
+            base = None
+        touches_anew = b.key.contact is not None and a.key.contact is None and base is None
+        if a.key.site == "other_hand" and b.key.site == "other_hand" and not touches_anew:
+            base = b.key
             b = replace(b, key=replace(b.key, site="neutral", point="palm", contact=None,
                                        offset=(0.0, 0.0, 0.0)))
         fixed.append(b)
