@@ -3,9 +3,14 @@ joint rotations and facial-bone translations, keyed on their own times.
 
 A pose starts with its phase: it is reached ``RAMP_S`` after the phase begins (within the
 phase's segment, so the symbol's segment shows it), held to the end of the sign and released
-with the return to rest.  A pulsing pose (a blink, a nod) is done its number of times within
-its phase and released.  Poses on the same joint add up (their Euler angles, their offsets).
-Rotations go through the joint limits like every other rotation.
+with the return to rest, or until a later pose of its articulator replaces it: a neutral one
+(like "eyes open") releases it by the middle of its phase, and the face's pose after a
+neutral one starts once that phase is over (the face is at rest for all of it); on the face
+(``FACE_TURNS``) any other later pose (a pulsing one too) fades it out as it fades in (a
+face written in turn is one face, then the next, not their sum).  A pulsing pose (a blink,
+a nod) is done its number of times within its phase and released.  Poses held together on
+the same joint add up (their Euler angles, their offsets).  Rotations go through the joint
+limits like every other rotation.
 """
 
 from __future__ import annotations
@@ -18,6 +23,10 @@ from slcompile.ir.plan import Plan
 from slcompile.ir.pose import JointKeys
 
 RAMP_S = 0.12
+FACE_TURNS = frozenset({"brows", "eyes", "cheeks", "mouth", "tongue_jaw"})
+"""The articulators whose poses written in turn replace one another (the face itself); head
+and torso poses add up as before, until a neutral one (they carry the arms the hands are
+placed with)."""
 
 
 def _weights(plan: Plan, spans: list[tuple[int, int]], end: int, ramp: int
@@ -25,13 +34,12 @@ def _weights(plan: Plan, spans: list[tuple[int, int]], end: int, ramp: int
     """Per face pose, its weight over time as (frame, weight) breakpoints."""
     found = []
     last_end = spans[-1][1] if spans else end
-    resets = _resets(plan, spans)
+    held = _held(plan, spans, ramp)
     for index, phase in enumerate(plan.phases):
         if index >= len(spans):
             break
         start, stop = spans[index]
         for pose in phase.face:
-            release = next((r for p, r in resets.get(pose.articulator, []) if p > index), None)
             if pose.pulses:
                 points = [(max(0, start - 1), 0.0)] if start > 0 else [(0, 0.0)]
                 width = max(2, (stop - start) // pose.pulses)
@@ -39,28 +47,47 @@ def _weights(plan: Plan, spans: list[tuple[int, int]], end: int, ramp: int
                     a = start + n * width
                     points += [(a + width // 2, 1.0), (a + width, 0.0)]
             else:
-                on = min(start + ramp, max(start, stop - 1))
-                if release is not None:  # a later neutral pose of the articulator ends it
-                    off = max(on + 1, release)
-                    points = [(max(0, start - ramp), 0.0), (on, 1.0),
-                              (max(on, off - ramp), 1.0), (off, 0.0)]
-                else:
-                    points = [(max(0, start - ramp), 0.0), (on, 1.0),
-                              (max(on, last_end), 1.0), (end, 0.0)]
+                turns = held[pose.articulator]
+                begin, on, _ = next(t for p, t in turns if p == index)
+                later = next((t for p, t in turns if p > index and (
+                    pose.articulator in FACE_TURNS or t[2] is not None)), None)
+                if later is None:
+                    points = [(begin, 0.0), (on, 1.0), (max(on, last_end), 1.0), (end, 0.0)]
+                elif later[2] is not None:  # a later neutral pose of the articulator ends it
+                    off = max(on + 1, later[2])
+                    points = [(begin, 0.0), (on, 1.0), (max(on, off - ramp), 1.0), (off, 0.0)]
+                else:  # the articulator's next pose replaces it: out as that one comes in
+                    points = [(begin, 0.0), (on, 1.0), (max(on, later[0]), 1.0),
+                              (max(on + 1, later[1]), 0.0)]
             found.append((pose, _clean(points)))
     return found
 
 
-def _resets(plan: Plan, spans: list[tuple[int, int]]) -> dict[str, list[tuple[int, int]]]:
-    """Per articulator, the (phase, frame) where a neutral pose (every offset and angle zero,
-    like "eyes open") brings it back: poses before it are released by then."""
-    found: dict[str, list[tuple[int, int]]] = {}
+def _held(plan: Plan, spans: list[tuple[int, int]], ramp: int
+          ) -> dict[str, list[tuple[int, tuple[int, int, int | None]]]]:
+    """Per articulator, the phases of its poses in order (a pulsing one too: it replaces the
+    pose held before it), each with the frames where it starts to come in and where it is
+    full, and for a neutral pose (every offset and angle zero) the frame by which the poses
+    before it are released (the middle of its phase; None for any other pose).  A pose comes
+    in once the one before is full, and after a neutral one once that one's phase is over."""
+    found: dict[str, list[tuple[int, tuple[int, int, int | None]]]] = {}
     for index, phase in enumerate(plan.phases[:len(spans)]):
+        start, stop = spans[index]
         for pose in phase.face:
+            turns = found.setdefault(pose.articulator, [])
+            if turns and turns[-1][0] == index:   # one turn of the articulator per phase
+                continue
+            begin = max(0, start - ramp)
+            if turns and pose.articulator in FACE_TURNS:
+                # not before the pose before is full; after a neutral one, once its phase ends
+                begin = max(begin, turns[-1][1][1])
+                if turns[-1][1][2] is not None:
+                    begin = max(begin, spans[turns[-1][0]][1])
             values = [v for _, xyz in pose.joints + pose.bones for v in xyz]
-            if not pose.pulses and values and not any(values):
-                found.setdefault(pose.articulator, []).append(
-                    (index, spans[index][0] + (spans[index][1] - spans[index][0]) // 2))
+            neutral = start + (stop - start) // 2 if (
+                values and not any(values) and not pose.pulses) else None
+            turns.append((index, (begin, max(begin, min(start + ramp, max(start, stop - 1))),
+                                  neutral)))
     return found
 
 
