@@ -19,9 +19,9 @@ from slcompile.conformance import format_report, judge
 from slcompile.pipeline import CompileOptions
 from slcompile.syntax import parse
 
-DICTIONARY_FLOORS = {"palm": 0.965, "fingers": 0.95, "handshape": 0.995, "location": 0.955,
-                     "movement": 0.96, "contact": 0.955, "face": 0.975, "plausibility": 0.99,
-                     "timing": 0.97}
+DICTIONARY_FLOORS = {"palm": 0.97, "fingers": 0.97, "handshape": 0.995, "location": 0.96,
+                     "movement": 0.97, "contact": 0.965, "face": 0.99, "plausibility": 0.995,
+                     "timing": 0.99}
 COMMON_FLOORS = {"palm": 0.95, "fingers": 0.95, "handshape": 1.0, "location": 1.0,
                  "movement": 1.0, "contact": 1.0, "face": 1.0, "plausibility": 1.0,
                  "timing": 1.0}

@@ -148,10 +148,11 @@ def test_the_same_plans_give_the_same_keys_with_vias():
     assert np.array_equal(first.times, second.times)
 
 
-SWING = "M521x541S36d00479x459S15a46487x515S17c10501x492S22104493x483S20500494x530"
-"""Dev dictionary: in one step of its stroke (the arm swinging round from a touch on the
-stomach) the Man's right hand went 11 cm into the chest and out again between the step's
-midpoint and its keys."""
+SWING = ("AS17d21S15a56S20e00S22f00S18521M522x540S15a56495x528S20e00478x528S17d21488x505"
+         "S22f00493x487S18521493x461")
+"""Dev dictionary, SWEDEN: in one step of its stroke the Man's right arm swings round and its
+hand goes 2.5 cm into the chest and out again between the step's midpoint and its keys (the
+sign that showed it first, 11 cm deep, is now read with its flat hand as the other hand)."""
 
 
 def deepest_hand_point(body: BodyModel, solved) -> float:
@@ -172,6 +173,6 @@ def deepest_hand_point(body: BodyModel, solved) -> float:
 def test_a_stroke_step_the_arm_swings_round_in_is_followed_at_more_fractions(monkeypatch):
     body = body_model(choose_avatar("man"))
     followed = motion.solve_plans([plan_of(SWING)], body)[0]
-    assert deepest_hand_point(body, followed) < 0.05
+    assert deepest_hand_point(body, followed) < 0.005
     monkeypatch.setattr(clearance, "STROKE_STEP_RADIANS", np.inf)  # the midpoint alone
-    assert deepest_hand_point(body, motion.solve_plans([plan_of(SWING)], body)[0]) > 0.09
+    assert deepest_hand_point(body, motion.solve_plans([plan_of(SWING)], body)[0]) > 0.02
