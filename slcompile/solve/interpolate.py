@@ -356,7 +356,9 @@ def _lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
     along = q1 - cos[:, None] * q0
     norm = np.linalg.norm(along, axis=-1, keepdims=True)
     u = np.where(norm > 1e-12, along / np.maximum(norm, 1e-12), 0.0)
-    a, b, c = (np.einsum("ni,ij,nj->n", x, form, y) for x, y in ((q0, q0), (q0, u), (u, u)))
+    formed_q0, formed_u = q0 @ form, u @ form
+    a, b, c = (np.sum(q0 * formed_q0, axis=-1), np.sum(u * formed_q0, axis=-1),
+               np.sum(u * formed_u, axis=-1))
     mean, r, phi = (a + c) / 2, np.hypot((a - c) / 2, b), np.arctan2(b, (a - c) / 2)
     # 2t runs over [0, 2 angle]: its ends and the extremes phi + k pi inside
     ends = np.stack([np.zeros_like(angle), 2 * angle], axis=-1)
