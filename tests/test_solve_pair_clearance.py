@@ -47,6 +47,13 @@ def solved(fsw: str, body):
     return samples, reach.solve_samples(samples, body)
 
 
+def unmoved(fsw: str, body):
+    """:func:`solved` without the pair clearance: the hands as the touches put them."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(reach, "keep_pairs_out_of_torso", lambda *args: None)
+        return solved(fsw, body)
+
+
 def depths(body, samples, results, side: str) -> np.ndarray:
     move = torso_pushes(body, side, samples[(0, side)], results[(0, side)].wrist,
                         results[(0, side)].hand)
@@ -73,9 +80,7 @@ def man():
 
 
 def test_a_hand_touching_the_other_hand_inside_the_chest_moves_out_with_it(man):
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(reach, "keep_pairs_out_of_torso", lambda *args: None)
-        samples, before = solved(SINKING, man)
+    samples, before = unmoved(SINKING, man)
     assert depths(man, samples, before, "right").max() > 0.04
     samples, after = solved(SINKING, man)
     for side in ("right", "left"):
@@ -116,9 +121,7 @@ def test_a_pair_the_arms_cannot_move_sideways_moves_forward(man):
 
 
 def test_a_hand_turned_about_its_touch_moves_out_with_the_other(man):
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(reach, "keep_pairs_out_of_torso", lambda *args: None)
-        samples, before = solved(SEQUIM, man)
+    samples, before = unmoved(SEQUIM, man)
     assert depths(man, samples, before, "right").max() > 0.04
     samples, after = solved(SEQUIM, man)
     assert depths(man, samples, after, "right").max() < 0.001
@@ -134,9 +137,7 @@ def test_a_move_that_would_open_a_touch_is_refused():
 
 
 def test_a_sign_that_also_touches_the_body_stays_where_it_is(man):
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(reach, "keep_pairs_out_of_torso", lambda *args: None)
-        samples, results = solved(SINKING, man)
+    samples, results = unmoved(SINKING, man)
     left = samples[(0, "left")]
     samples[(0, "left")] = [replace(left[0], contact=True, site="chest"), *left[1:]]
     wrists = {key: solved_.wrist.copy() for key, solved_ in results.items()}
