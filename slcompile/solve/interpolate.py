@@ -283,7 +283,7 @@ class PoseInterpolator:
         (``coupled``: its products per interval and joint), up to ``INSIDE_RADIANS`` halfway
         through each step (where a slerp strays furthest).  ``near_lock``: the intervals are
         near gimbal lock, where a slerp strays in a narrow spike as it passes the lock: a step
-        that passes it or ends within ``LOCK_PASS`` of it is checked along its length too
+        whose slerp comes within ``LOCK_PASS`` of it is checked along its length too
         (:meth:`_strays_along`)."""
         inside = np.ones(len(pairs), bool)
         for order in self._groups:
@@ -307,10 +307,10 @@ class PoseInterpolator:
             strays = outside_box(_halfway(quats[starts], quats[starts + 1]), order,
                                  lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
             if near_lock:
-                # the steps that pass the lock or end within LOCK_PASS of it are sampled
-                # along their length, by how far the limits would turn each point
-                # (the nearest the slerp itself comes: one can dip nearer than either end),
-                # and around where it comes nearest, where the spike is
+                # the steps whose slerp comes within LOCK_PASS of the lock (anywhere: one can
+                # dip nearer than either end) are sampled along their length and around where
+                # it comes nearest (the spike is there), by how far the limits would turn
+                # each point
                 sine, nearest = _lock_sine_along(order, quats[starts], quats[starts + 1])
                 close = np.flatnonzero(sine > np.sqrt(1 - LOCK_PASS ** 2))
                 strays[close] |= self._strays_along(order, quats[starts[close]],
