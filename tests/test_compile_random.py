@@ -163,3 +163,13 @@ def test_a_step_whose_slerp_dips_nearer_the_lock_than_its_ends_stays_within_the_
     output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar("woman"),
                              mesh=False, options=CompileOptions(fps=60.0))
     assert plausible_but_for_the_torso(output.gltf.glb()) == []
+
+
+def test_a_step_whose_euler_way_crosses_the_lock_is_checked_along_its_slerp():
+    # on the Woman at double speed, a step of the right shoulder's first transition crosses
+    # x = -90 on its Euler way while the slerp between its ends keeps away from the lock and
+    # leaves the box by up to 23 degrees: the step is checked along its length all the same
+    output = compile_to_gltf([parse("M541x552S30402487x509S16737521x440", fmt="fsw")],
+                             avatar=choose_avatar("woman"), mesh=False,
+                             options=CompileOptions(speed=2.0))
+    assert plausible_but_for_the_torso(output.gltf.glb()) == []

@@ -41,6 +41,10 @@ MOST_SAMPLES = 31
 """A transition near the torso is followed at a fraction per this much of its largest joint
 turn (up to ``MOST_SAMPLES``): a hand can graze a corner of the chest for a tenth of the way
 (seven fractions missed 2.5 cm between two signs of a text)."""
+END_FRACTIONS = np.array([1.0, 2.0, 30.0, 31.0]) / 32
+"""Fractions near its ends at which a transition near the torso is followed too: its densified
+keys, which a viewer plays and the judge checks, crowd there (minimum-jerk timing), where the
+evenly spread fractions are an eighth of the way apart."""
 DEEPER_THAN_KEY_M = 0.01
 """The way from or to a key inside the torso gets a via where it goes this much deeper than
 that key."""
@@ -283,18 +287,24 @@ class TorsoClearance:
     # --- the check --------------------------------------------------------------------------
 
     def _followed(self, arm: _Arm, keys: np.ndarray, arm_angles: list[np.ndarray | None],
-                  intervals: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, ...]:
+                  intervals: np.ndarray, counts: np.ndarray | None,
+                  fractions: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
         """The ways of ``intervals`` (from key i to i + 1) followed at ``counts`` fractions
-        each, evenly spread: per sample its interval, fraction, how far its hand must move to
+        each, evenly spread (or at ``fractions``, the same for each): per sample its
+        interval, fraction, how far its hand must move to
         get out of the torso (0 where it need not) and which way, its wrist and hand frame,
         and whether the hand passes within ``REFINE_NEAR_M`` of the torso.  Samples whose wrist
         is too far for any point to be inside, or between two keys inside (the reaching's to
         fix: a via cannot help them), are left out; the way from or to one key inside (a touch
         on the chest, say) counts only where it goes ``DEEPER_THAN_KEY_M`` deeper."""
         arm_keys = keys[:, arm.columns]
-        pair = np.repeat(intervals, counts)
-        step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
-        fraction = (step + 1) / (np.repeat(counts, counts) + 1)
+        if fractions is not None:
+            pair, fraction = np.repeat(intervals, len(fractions)), np.tile(fractions,
+                                                                           len(intervals))
+        else:
+            pair = np.repeat(intervals, counts)
+            step = np.arange(len(pair)) - np.repeat(np.cumsum(counts) - counts, counts)
+            fraction = (step + 1) / (np.repeat(counts, counts) + 1)
         wrist, hand = self._wrist_frames(arm, self._arm_along(arm, keys, arm_angles, pair,
                                                               fraction))
         near = self._near(wrist, arm.reach)
@@ -343,15 +353,18 @@ class TorsoClearance:
             arm_angles = self._arm_angles(arm, keys, intervals)
             parts = [self._followed(arm, keys, arm_angles, intervals,
                                     np.where(eased[intervals], TRANSITION_SAMPLES, strokes))]
-            # a transition that turns far and passes near the torso followed more finely
-            finer = eased[intervals] & (fine > TRANSITION_SAMPLES)
+            # a transition that passes near the torso followed near its ends too, and more
+            # finely where it turns far
+            close = np.zeros(len(keys), bool)
+            close[parts[0][0][parts[0][6]]] = True
+            near = eased[intervals] & close[intervals]
+            if near.any():
+                parts.append(self._followed(arm, keys, arm_angles, intervals[near], None,
+                                            END_FRACTIONS))
+            finer = near & (fine > TRANSITION_SAMPLES)
             if finer.any():
-                close = np.zeros(len(keys), bool)
-                close[parts[0][0][parts[0][6]]] = True
-                finer &= close[intervals]
-                if finer.any():
-                    parts.append(self._followed(arm, keys, arm_angles, intervals[finer],
-                                                fine[finer]))
+                parts.append(self._followed(arm, keys, arm_angles, intervals[finer],
+                                            fine[finer]))
             pair, fraction, push, normal, wrist, hand = (
                 np.concatenate([part[n] for part in parts]) for n in range(6))
             # each interval's deepest sample

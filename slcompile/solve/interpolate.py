@@ -47,7 +47,7 @@ spike is there, and can be narrower than a sixteenth (0.9 degrees out at a point
 sixteenths missed)."""
 LOCK_PASS = np.sin(np.radians(5.0))
 """The cosine of the middle angle below which a step's slerp, anywhere along it, is checked
-along its length, not at its middle only."""
+along its length, not at its middle only (as is a step whose Euler way crosses the lock)."""
 SLERP_PRODUCT = 0.02
 """Largest product of two Euler-angle changes (radians squared) between neighbouring keys:
 the slerp between them strays from the limits' box by about an eighth of it (measured: 0.127
@@ -283,8 +283,8 @@ class PoseInterpolator:
         (``coupled``: its products per interval and joint), up to ``INSIDE_RADIANS`` halfway
         through each step (where a slerp strays furthest).  ``near_lock``: the intervals are
         near gimbal lock, where a slerp strays in a narrow spike as it passes the lock: a step
-        whose slerp comes within ``LOCK_PASS`` of it is checked along its length too
-        (:meth:`_strays_along`)."""
+        whose Euler way crosses it, or whose slerp comes within ``LOCK_PASS`` of it, is checked
+        along its length too (:meth:`_strays_along`)."""
         inside = np.ones(len(pairs), bool)
         for order in self._groups:
             if order is None:
@@ -307,12 +307,15 @@ class PoseInterpolator:
             strays = outside_box(_halfway(quats[starts], quats[starts + 1]), order,
                                  lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
             if near_lock:
-                # the steps whose slerp comes within LOCK_PASS of the lock (anywhere: one can
-                # dip nearer than either end) are sampled along their length and around where
-                # it comes nearest (the spike is there), by how far the limits would turn
-                # each point
+                # the steps whose Euler way crosses the lock (the slerp between its ends then
+                # takes another way, which can leave the box far), and those whose slerp comes
+                # within LOCK_PASS of the lock (anywhere: one can dip nearer than either end),
+                # are sampled along their length and around where the slerp comes nearest
+                # (the spike is there), by how far the limits would turn each point
+                b0, b1 = steps[starts, 1], steps[starts + 1, 1]
                 sine, nearest = _lock_sine_along(order, quats[starts], quats[starts + 1])
-                close = np.flatnonzero(sine > np.sqrt(1 - LOCK_PASS ** 2))
+                close = np.flatnonzero(((np.abs(b0) - np.pi / 2) * (np.abs(b1) - np.pi / 2) < 0)
+                                       | (sine > np.sqrt(1 - LOCK_PASS ** 2)))
                 strays[close] |= self._strays_along(order, quats[starts[close]],
                                                     quats[starts[close] + 1],
                                                     moving[starts[close]], nearest[close])
