@@ -245,7 +245,7 @@ def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float, skelet
         grid = np.unique(np.concatenate([[0.0, end]] + [t for parts in joints.values()
                                                          for t, _ in parts]))
         grid = grid[(grid >= 0) & (grid <= end + 1e-9)]
-        values = []
+        totals = {}
         for joint in names:
             parts = joints[joint]
             rest = parts[0][1][0]
@@ -254,10 +254,11 @@ def _face(shifts: list[tuple[float, SolvedSign]], end: float, fps: float, skelet
                 sampled = np.stack([np.interp(grid, t, v[:, c], left=rest[c], right=rest[c])
                                     for c in range(v.shape[1])], axis=-1)
                 total = total + (sampled - rest)
-            if path == "rotation":
-                total /= np.linalg.norm(total, axis=-1, keepdims=True)
-                limited, report = apply_limits({joint: total}, skeleton)
-                total, clamped = limited[joint], clamped + report.count
-            values.append(total)
-        tracks.append(JointKeys(names, grid, np.stack(values), path=path))
+            totals[joint] = total
+        if path == "rotation":  # every joint's turns through the limits in one call
+            totals, report = apply_limits(
+                {joint: total / np.linalg.norm(total, axis=-1, keepdims=True)
+                 for joint, total in totals.items()}, skeleton)
+            clamped += report.count
+        tracks.append(JointKeys(names, grid, np.stack([totals[j] for j in names]), path=path))
     return tracks, clamped
