@@ -11,6 +11,7 @@ changes), or fewer where the slerps between fewer keys are checked to stay insid
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -352,7 +353,7 @@ def _lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
     the rotation matrix, a quadratic form in the quaternion, so along the arc q0 cos t +
     u sin t it is a + r cos(2 t - phi), whose extremes are found in closed form (1 where the
     slerp passes the lock)."""
-    form = _SINE_FORMS[order]
+    form = _sine_form(order)
     q1 = np.where(np.sum(q0 * q1, axis=-1, keepdims=True) < 0, -q1, q1)
     cos = np.clip(np.sum(q0 * q1, axis=-1), -1.0, 1.0)
     angle = np.arccos(cos)
@@ -374,23 +375,19 @@ def _lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
         2 * angle, 1e-300), 0.0)
 
 
+@functools.cache
 def _sine_form(order: str) -> np.ndarray:
     """The symmetric 4x4 form F with q^T F q = the rotation-matrix entry that
     :func:`~slcompile.body.limits.euler_from_quaternion` takes the middle angle's sine from,
     up to sign (row ``order[2]``, column ``order[0]``): an off-diagonal entry, quadratic in
-    (w, x, y, z)."""
+    (w, x, y, z), so F[m, n] = (E(e_m + e_n) - E(e_m) - E(e_n)) / 2 of the basis quaternions
+    (worked out once per order, when first asked for)."""
     first, last = AXES.index(order[0]), AXES.index(order[2])
     basis = np.eye(4)
-
-    def entry(q):
-        return matrix_from_quaternion(q[None])[0, last, first]
-
-    return np.array([[(entry(basis[m] + basis[n]) - entry(basis[m]) - entry(basis[n])) / 2
-                      if m != n else entry(basis[m]) for n in range(4)] for m in range(4)])
-
-
-_SINE_FORMS = {order: _sine_form(order) for order in ("xyz", "xzy", "yxz", "yzx", "zxy",
-                                                       "zyx")}
+    pairs = (basis[:, None] + basis[None]).reshape(-1, 4)
+    entry = matrix_from_quaternion(np.concatenate([pairs, basis]))[:, last, first]
+    single = entry[16:]
+    return (entry[:16].reshape(4, 4) - single[:, None] - single[None]) / 2
 
 
 def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
