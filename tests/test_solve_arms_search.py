@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import reference_arms
 from slcompile.body import load_skeleton
 from slcompile.solve import arms
 from slcompile.solve.arm import hand_axes
@@ -73,14 +74,16 @@ def test_the_wider_search_never_leaves_a_hand_farther(monkeypatch, side):
     assert np.any(score(wider)[both] < score(first)[both] - 0.1)  # it does find better
 
 
+# the score's axes error as the numpy reference writes it; tests/test_native_arms.py holds the
+# C kernel to that reference
 def test_the_axes_error_counts_the_larger_axis_and_half_the_smaller():
     finger, palm = hand_axes(SKELETON, "right")
     identity = np.eye(3)[None]
     about_finger = q_wxyz_from_axis_angle(finger, np.radians(30.0))[None]
     across = q_wxyz_from_axis_angle(np.cross(finger, palm), np.radians(30.0))[None]
-    assert np.degrees(arms._axes_error(identity, about_finger, (finger, palm))) == \
+    assert np.degrees(reference_arms._axes_error(identity, about_finger, (finger, palm))) == \
         pytest.approx([30.0])
-    assert np.degrees(arms._axes_error(identity, across, (finger, palm))) == \
+    assert np.degrees(reference_arms._axes_error(identity, across, (finger, palm))) == \
         pytest.approx([30.0 * (1 + arms.LESSER_AXIS_WEIGHT)])
 
 
@@ -89,19 +92,19 @@ def test_an_axis_past_reading_costs_its_unread_cost():
     identity = np.eye(3)[None]
     across = np.cross(finger, palm)
     near = np.radians(43.5)  # the fingers and palm within READ_LIMIT, then just past it
-    within = arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near)[None],
+    within = reference_arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near)[None],
                               (finger, palm))
-    past = arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near + np.radians(1))[None],
+    past = reference_arms._axes_error(identity, q_wxyz_from_axis_angle(palm, near + np.radians(1))[None],
                             (finger, palm))
     assert past - within == pytest.approx(np.radians(1) + arms.UNREAD_COST[0], abs=1e-6)
-    palm_past = arms._axes_error(identity,
+    palm_past = reference_arms._axes_error(identity,
                                  q_wxyz_from_axis_angle(finger, near + np.radians(1))[None],
                                  (finger, palm))
     assert palm_past - within == pytest.approx(np.radians(1) + arms.UNREAD_COST[1], abs=1e-6)
     # both axes within reading beat both just past it by both costs
-    both = arms._axes_error(identity, q_wxyz_from_axis_angle(across, near)[None],
+    both = reference_arms._axes_error(identity, q_wxyz_from_axis_angle(across, near)[None],
                             (finger, palm))
-    neither = arms._axes_error(identity,
+    neither = reference_arms._axes_error(identity,
                                q_wxyz_from_axis_angle(across, near + np.radians(1))[None],
                                (finger, palm))
     assert neither > both + sum(arms.UNREAD_COST) - 0.1

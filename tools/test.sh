@@ -5,6 +5,10 @@
 # (the Khronos glTF-Validator and three.js, pinned by package-lock.json).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# a C compiler for slcompile's kernels (slcompile/native), built when the package is installed
+if ! command -v cc >/dev/null; then
+  apt-get update -qq && apt-get install -y -qq gcc libc6-dev >/dev/null
+fi
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --disable-pip-version-check '.[test]'
 if ! command -v npm >/dev/null; then

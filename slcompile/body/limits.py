@@ -5,7 +5,7 @@ Rotations are unit quaternions ``(w, x, y, z)`` (glTF stores ``(x, y, z, w)``: r
 boundary), local to the joint's parent, with the identity as the rest pose.  A limited joint's
 rotation is split into three angles about its parent-fixed axes in the joint's ``order`` (see
 ``lexicon/skeleton/limits.json``), each angle is clamped to its range and the rotation rebuilt.
-Pure numpy; nothing here keeps state.
+The clamp runs in C (:mod:`slcompile.native`), the rest in numpy; nothing here keeps state.
 """
 
 from __future__ import annotations
@@ -16,16 +16,21 @@ from typing import Mapping
 import numpy as np
 from numpy.typing import ArrayLike
 
+from slcompile import native
 from slcompile.body.skeleton import AXES, JointLimits, Skeleton
 
 UNIT_TOLERANCE = 1e-3
 """How far from 1 a quaternion's norm may be before it is refused rather than used."""
 
 _GIMBAL = 1e-9  # cos(middle angle) below which the first and last angle cannot be told apart
-_NEAR_GIMBAL = 1e-6  # ... below which the split at the lock is tried too (see _clamp_joint)
+_NEAR_GIMBAL = 1e-6  # ... below which the split at the lock is tried too (see _clamp_rows)
 _LOCK_CLAMP = np.sin(np.radians(10.0))  # cos b below which a clamp may slide the split instead
 _EVEN_ORDERS = ("xyz", "yzx", "zxy")
 _TWO_PI = 2 * np.pi
+LIMIT_TOLERANCE_DEGREES = 1e-6
+""":func:`apply_limits`'s default tolerance."""
+LIMIT_THRESHOLDS = (_GIMBAL, _NEAR_GIMBAL, _LOCK_CLAMP)
+"""The thresholds on the middle angle's cosine that the C clamp takes (see :func:`_clamp_rows`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,7 +69,8 @@ class ClampReport:
 
 
 def apply_limits(rotations: Mapping[str, ArrayLike], skeleton: Skeleton, *,
-                 tolerance_degrees: float = 1e-6) -> tuple[dict[str, np.ndarray], ClampReport]:
+                 tolerance_degrees: float = LIMIT_TOLERANCE_DEGREES
+                 ) -> tuple[dict[str, np.ndarray], ClampReport]:
     """Clamp each joint's rotation to the skeleton's limits.
 
     Args:
@@ -122,6 +128,18 @@ def apply_limits(rotations: Mapping[str, ArrayLike], skeleton: Skeleton, *,
                                       float(degrees.sum())))
     clamped = {name: clamped[name] for name in rotations}
     return clamped, ClampReport(examined=examined, joints=tuple(changes))
+
+
+def kernel_box(skeleton: Skeleton, name: str) -> native.JointBox:
+    """The joint's limits as the C kernels take them (:class:`slcompile.native.JointBox`)."""
+    limits = skeleton.limits_of(name)
+    if limits is None:
+        return native.JointBox(has_limits=0)
+    ranges = limits.ranges_in_order
+    return native.JointBox(
+        has_limits=1, axes=tuple(AXES.index(a) for a in limits.order),
+        sign=1.0 if limits.order in _EVEN_ORDERS else -1.0,
+        lo=tuple(np.radians([r.lo for r in ranges])), hi=tuple(np.radians([r.hi for r in ranges])))
 
 
 def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -187,86 +205,12 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     c at the lock, clamped (half a degree from the lock, the first can be a turn of 30 degrees
     where the second is one of half a degree; keeping b keeps the triple well-defined for the
     interpolation that starts from it).
+
+    Worked out row by row in C (``slcompile/native/limits.c``): one pass over the batch.
     """
-    unit = quats / np.linalg.norm(quats, axis=-1, keepdims=True)
-    first = euler_from_quaternion(unit, order)
-    second = _other_euler(first)
-    excess_first, excess_second = box_excess(first, lo, hi), box_excess(second, lo, hi)
-    excess = np.minimum(excess_first, excess_second)
-    cos_b = np.cos(first[:, 1])
-    near_lock = cos_b < _NEAR_GIMBAL
-    if near_lock.any():
-        rows = np.flatnonzero(near_lock)
-        split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
-        split_excess = np.minimum(box_excess(split, lo[rows], hi[rows]),
-                                  box_excess(_other_euler(split), lo[rows], hi[rows]))
-        at_lock = _angle_between(unit[rows], quaternion_from_euler(split, order))
-        inside_at_lock = (split_excess <= tolerance) & (at_lock <= tolerance)
-        excess[rows[inside_at_lock]] = 0.0
-        # what is outside is clamped from the split
-        first[rows], second[rows] = split, _other_euler(split)
-        excess_first[rows] = box_excess(first[rows], lo[rows], hi[rows])
-        excess_second[rows] = box_excess(second[rows], lo[rows], hi[rows])
-    outside = excess > tolerance
-    result = quats.copy()
-    moved = np.zeros(len(quats))
-    if outside.any():
-        # clamp the triple needing the smaller correction (ties: the one nearer the rest pose,
-        # the same on both sides)
-        both = np.stack([first[outside], second[outside]], axis=1)
-        lo_out, hi_out = lo[outside], hi[outside]
-        pick = _preferred(np.stack([excess_first[outside], excess_second[outside]], axis=1),
-                          both)
-        angles = both[np.arange(len(both)), pick]
-        target = quaternion_from_euler(_clamp_circular(angles, lo_out, hi_out), order)
-        requested = unit[outside]
-        distance = _angle_between(requested, target)
-        near = np.flatnonzero(cos_b[outside] < _LOCK_CLAMP)
-        if len(near):
-            rows = np.flatnonzero(outside)[near]
-            split = _best_gimbal_split(first[rows], lo[rows], hi[rows], order)
-            split[:, 1] = first[rows, 1]
-            slid = quaternion_from_euler(_clamp_circular(split, lo[rows], hi[rows]), order)
-            slid_distance = _angle_between(requested[near], slid)
-            nearer = slid_distance < distance[near]
-            target[near[nearer]] = slid[nearer]
-            distance[near[nearer]] = slid_distance[nearer]
-        target[np.sum(requested * target, axis=-1) < 0] *= -1  # keep the caller's hemisphere
-        result[outside] = target
-        moved[outside] = distance
-    return result, outside, moved
-
-
-def _angle_between(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """The angle (radians) of the rotation taking unit quaternions p (N, 4) to q, accurate also
-    for tiny angles (2 arccos(p . q) is not: it cannot resolve less than about 3e-8)."""
-    relative = quaternion_multiply(q, p * np.array([1.0, -1.0, -1.0, -1.0]))
-    return 2 * np.arctan2(np.linalg.norm(relative[:, 1:], axis=-1), np.abs(relative[:, 0]))
-
-
-def _best_gimbal_split(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray, order: str
-                       ) -> np.ndarray:
-    """At gimbal lock (middle angle +-90 degrees) only a + s*c is fixed: pick the split of the
-    first and last angle that lies inside their ranges (lo, hi: (N, 3)), or needs the least
-    clamping."""
-    parity = 1.0 if order in _EVEN_ORDERS else -1.0
-    s = -parity * np.sign(angles[:, 1])[:, None]
-    fixed = angles[:, :1] + s * angles[:, 2:]
-    middle = np.copysign(np.pi / 2, angles[:, 1:2])  # snapped, so that clamping is idempotent
-    # the best split has an angle at a range end (or keeps the one given)
-    firsts = np.concatenate([angles[:, :1], lo[:, :1], hi[:, :1], fixed - s * lo[:, 2:],
-                             fixed - s * hi[:, 2:]], axis=1)
-    candidates = np.stack([_wrap(firsts), np.broadcast_to(middle, firsts.shape),
-                           _wrap(s * (fixed - firsts))], axis=-1)
-    pick = _preferred(box_excess(candidates, lo[:, None], hi[:, None]), candidates)
-    return candidates[np.arange(len(angles)), pick]
-
-
-def _preferred(excess: np.ndarray, triples: np.ndarray) -> np.ndarray:
-    """Index along axis 1 of the least excess; ties go to the triple nearest the rest pose,
-    which the mirror image ties the same way."""
-    size = np.abs(triples).sum(axis=-1)
-    return np.argmin(np.round(excess, 9) + 1e-12 * size, axis=1)
+    i, j, k = (AXES.index(a) for a in order)
+    return native.clamp_rows(quats, (i, j, k), order in _EVEN_ORDERS, lo, hi, tolerance,
+                             LIMIT_THRESHOLDS)
 
 
 def _wrap(angles: np.ndarray) -> np.ndarray:
@@ -302,16 +246,6 @@ def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray
     """Sum over the three angles of how far each lies outside its range (radians)."""
     outside, to_lo, to_hi = _outside(angles, lo, hi)
     return np.where(outside, np.minimum(to_lo, to_hi), 0.0).sum(axis=-1)
-
-
-def _clamp_circular(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Each angle outside its range moved to the nearer end, going round the circle."""
-    outside, to_lo, to_hi = _outside(angles, lo, hi)
-    # equally far round the circle: take the end nearer the rest pose (mirror-symmetric)
-    tie = np.abs(to_lo - to_hi) <= 1e-12  # np.isclose(rtol=0) for these finite angles
-    nearest = np.where(tie, np.where(np.abs(lo) <= np.abs(hi), lo, hi),
-                       np.where(to_lo < to_hi, lo, hi))
-    return np.where(outside, np.broadcast_to(nearest, angles.shape), angles)
 
 
 # --- conversions (vectorised over the leading axis) -------------------------------------------

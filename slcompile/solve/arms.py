@@ -30,6 +30,10 @@ non-manual rotations (``base``), since the two arms share it.
 
 Every returned rotation has been through :func:`slcompile.body.apply_limits` exactly once;
 ``clamped`` counts, per row, the joint rotations it changed.
+
+Each candidate's arm, its clamps and its score are worked out in C, one pass over all the
+candidates of a call (``slcompile/native/arms.c``, held to its former numpy form by
+tests/test_native_arms.py); this module builds the rows' geometry and chooses among them.
 """
 
 from __future__ import annotations
@@ -39,22 +43,26 @@ from typing import Mapping
 
 import numpy as np
 
-from slcompile.body.limits import apply_limits, matrix_from_quaternion, quaternion_multiply
+from slcompile import native
+from slcompile.body.limits import (
+    LIMIT_THRESHOLDS,
+    LIMIT_TOLERANCE_DEGREES,
+    apply_limits,
+    kernel_box,
+    matrix_from_quaternion,
+    quaternion_multiply,
+)
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arm import (
     COMFORT,
     POLE,
     SHOULDER_CLAMP_COST,
     SWIVEL_COST,
-    _flexion,
     _range,
-    _rot_x,
-    _rot_y,
     _side_prefix,
-    _wrap,
     hand_axes,
 )
-from slcompile.solve.kinematics import ancestors, cross, q_wxyz_from_matrix
+from slcompile.solve.kinematics import ancestors, cross
 
 SWIVELS = tuple(np.radians(np.arange(-90.0, 90.1, 7.5)))
 """Elbow swivel offsets (radians) tried around the natural swivel."""
@@ -87,6 +95,7 @@ dictionary, with the hold leeway's ``READ_PENALTY``: finger directions read 93.6
 palms 96.0 -> 96.7%; on 1,500 dev signs, in a trial with more twist branches, costs (2, 1)
 instead read 9 fewer finger directions and 4 more palms)."""
 ARM_JOINTS = ("acromioclavicular", "shoulder", "elbow", "wrist")
+SWIVELS_ARRAY, TWISTS_ARRAY = np.array(SWIVELS), np.array(TWISTS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,11 +163,6 @@ def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray]
 
 def _changed(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     return np.any(before != after, axis=-1)
-
-
-def _angle(before: np.ndarray, after: np.ndarray) -> np.ndarray:
-    dot = np.abs(np.einsum("ni,ni->n", before, after))
-    return 2 * np.arccos(np.clip(dot, -1.0, 1.0))
 
 
 def _clavicle_help(skeleton: Skeleton, prefix: str, targets: np.ndarray, base: dict,
@@ -242,36 +246,8 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
                 pronation: np.ndarray | None) -> ArmBatch:
     prefix = _side_prefix(side)
     rows = len(targets)
-    base = {k: np.asarray(v, float) for k, v in (base or {}).items()}
     ac, shoulder, elbow, wrist = (prefix + n for n in ARM_JOINTS)
-    rest = {n: np.asarray(skeleton[n].center, float) for n in (shoulder, elbow, wrist)}
-    a0, f0 = rest[elbow] - rest[shoulder], rest[wrist] - rest[elbow]
-    reach = float(np.linalg.norm(a0) + np.linalg.norm(f0))
-
-    base.update(_clavicle_help(skeleton, prefix, targets, base, rows, reach))
-    positions, orientations = chain_pose(skeleton, shoulder, base, rows)
-    parent = orientations[ac]
-    parent_t = np.transpose(parent, (0, 2, 1))
-    local = np.einsum("nij,nj->ni", parent_t, targets - positions[shoulder])
-    distance = np.linalg.norm(local, axis=-1)
-    out = -1.0 if side == "right" else 1.0
-    pole = np.einsum("nij,j->ni", parent_t, np.array([out * POLE[0], POLE[1], POLE[2]]))
-    t_hat = np.where(distance[:, None] > 1e-9, local / np.maximum(distance, 1e-12)[:, None],
-                     pole / np.linalg.norm(pole, axis=-1, keepdims=True))
-    q = pole - np.einsum("ni,ni->n", pole, t_hat)[:, None] * t_hat
-    degenerate = np.linalg.norm(q, axis=-1) < 1e-6
-    if degenerate.any():  # target straight along the pole: bend the elbow backward
-        back = np.einsum("nij,j->ni", parent_t[degenerate], np.array([0.0, 0.0, -1.0]))
-        th = t_hat[degenerate]
-        q[degenerate] = back - np.einsum("ni,ni->n", back, th)[:, None] * th
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    side_q = cross(t_hat, q)
-    sense = -out
-    geometry = _Geometry(
-        a0=a0, f0=f0, distance=distance, t_hat=t_hat, q=q, side_q=side_q, sense=sense,
-        to_hand=parent_t @ hands, flexion=_range(skeleton, elbow, "x", (-146.0, 0.0)),
-        pronation=_range(skeleton, elbow, "y", (-90.0, 90.0)),
-        near=None if pronation is None else np.asarray(pronation, float))
+    geometry, base = _geometry(skeleton, side, targets, hands, base, pronation)
 
     # a fixed row has its own candidate; a free row tries every swivel with the two twist
     # branches that carry all of the hand's twist, and the other branches only where those
@@ -283,7 +259,7 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
                       np.zeros(0, int))
     coarse = np.arange(0, len(SWIVELS), COARSE)
     first = np.concatenate([coarse, len(SWIVELS) + coarse])
-    score, arm = _scored(geometry, free_rows, first, skeleton, side)
+    score, arm = _scored(geometry, free_rows, first)
     best = np.argmin(score, axis=0)
     lowest = score[best, np.arange(len(free_rows))]
     chosen = {key: value.reshape((len(first), len(free_rows)) + value.shape[1:])[
@@ -298,13 +274,12 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
         around = np.clip(index[:, None] + COARSE * np.arange(-1, 2), 0, len(SWIVELS) - 1)
         more = (twists[None, :, None] + around[:, None, :]).reshape(len(far), -1)
         if more.shape[1]:
-            _improve(chosen, lowest, far, more, geometry, free_rows, skeleton, side)
+            _improve(chosen, lowest, far, more, geometry, free_rows)
         at = chosen["candidate"][far]
         index, twist = at % len(SWIVELS), at - at % len(SWIVELS)
         steps = np.array([step for step in range(1 - COARSE, COARSE) if step])
         between = np.clip(index[:, None] + steps, 0, len(SWIVELS) - 1)
-        _improve(chosen, lowest, far, twist[:, None] + between, geometry, free_rows, skeleton,
-                 side)
+        _improve(chosen, lowest, far, twist[:, None] + between, geometry, free_rows)
 
     psi, theta = np.empty(rows), np.empty(rows)
     psi[free_rows], theta[free_rows] = chosen["psi"], chosen["theta"]
@@ -341,14 +316,52 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
                     swivel=candidate)
 
 
+def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndarray,
+              base: Mapping[str, np.ndarray] | None, pronation: np.ndarray | None
+              ) -> tuple[_Geometry, dict[str, np.ndarray]]:
+    """What the candidates of the rows are built from, and the rotations above the arm
+    (``base`` with the clavicle turned toward far targets)."""
+    prefix = _side_prefix(side)
+    rows = len(targets)
+    base = {k: np.asarray(v, float) for k, v in (base or {}).items()}
+    ac, shoulder, elbow, wrist = (prefix + n for n in ARM_JOINTS)
+    rest = {n: np.asarray(skeleton[n].center, float) for n in (shoulder, elbow, wrist)}
+    a0, f0 = rest[elbow] - rest[shoulder], rest[wrist] - rest[elbow]
+    reach = float(np.linalg.norm(a0) + np.linalg.norm(f0))
+
+    base.update(_clavicle_help(skeleton, prefix, targets, base, rows, reach))
+    positions, orientations = chain_pose(skeleton, shoulder, base, rows)
+    parent = orientations[ac]
+    parent_t = np.transpose(parent, (0, 2, 1))
+    local = np.einsum("nij,nj->ni", parent_t, targets - positions[shoulder])
+    distance = np.linalg.norm(local, axis=-1)
+    out = -1.0 if side == "right" else 1.0
+    pole = np.einsum("nij,j->ni", parent_t, np.array([out * POLE[0], POLE[1], POLE[2]]))
+    t_hat = np.where(distance[:, None] > 1e-9, local / np.maximum(distance, 1e-12)[:, None],
+                     pole / np.linalg.norm(pole, axis=-1, keepdims=True))
+    q = pole - np.einsum("ni,ni->n", pole, t_hat)[:, None] * t_hat
+    degenerate = np.linalg.norm(q, axis=-1) < 1e-6
+    if degenerate.any():  # target straight along the pole: bend the elbow backward
+        back = np.einsum("nij,j->ni", parent_t[degenerate], np.array([0.0, 0.0, -1.0]))
+        th = t_hat[degenerate]
+        q[degenerate] = back - np.einsum("ni,ni->n", back, th)[:, None] * th
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    side_q = cross(t_hat, q)
+    geometry = _Geometry(
+        rows=(distance, t_hat, q, side_q, parent_t @ hands),
+        near=None if pronation is None else np.asarray(pronation, float),
+        constants=_constants(skeleton, side, a0, f0, -out))
+    return geometry, base
+
+
+
 def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarray,
-             candidates: np.ndarray, geometry: "_Geometry", free_rows: np.ndarray,
-             skeleton: Skeleton, side: str) -> None:
+             candidates: np.ndarray, geometry: "_Geometry", free_rows: np.ndarray) -> None:
     """Try ``candidates[j]`` (one row of candidates per entry ``which[j]`` of the free rows)
     and keep, in ``chosen`` and ``lowest``, those that score lower."""
     count = candidates.shape[1]
     score, arm = _scored(geometry, np.tile(free_rows[which], count), candidates.T.ravel(),
-                         skeleton, side, paired=True)
+                         paired=True)
     score = score.reshape(count, len(which))
     better = np.argmin(score, axis=0)
     picked = better * len(which) + np.arange(len(which))
@@ -361,113 +374,64 @@ def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarra
 
 @dataclass(frozen=True, eq=False)
 class _Geometry:
-    """Per row of a batch: what the candidates of its arm are built from (the upper arm's
-    and forearm's rest vectors, the shoulder->target distance and direction, the natural
-    elbow side and the one across it, in the clavicle's frame; the hand asked for in that
-    frame; the elbow's flexion and pronation ranges and the pronations to stay near)."""
+    """What the candidates of a batch's arms are built from: per row (``rows``) the
+    shoulder->target distance and direction, the natural elbow side and the one across it,
+    and the hand asked for, all in the clavicle's frame; the pronations to stay near (or
+    None); and what every row shares (:func:`_constants`)."""
 
-    a0: np.ndarray
-    f0: np.ndarray
-    distance: np.ndarray
-    t_hat: np.ndarray
-    q: np.ndarray
-    side_q: np.ndarray
-    sense: float
-    to_hand: np.ndarray
-    flexion: tuple[float, float]
-    pronation: tuple[float, float]
+    rows: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     near: np.ndarray | None
+    constants: native.ArmConstants
+
+
+def _constants(skeleton: Skeleton, side: str, a0: np.ndarray, f0: np.ndarray, sense: float
+               ) -> native.ArmConstants:
+    """The C kernel's constants for this arm: the upper arm's and forearm's rest vectors, the
+    way a swivel turns, the elbow's flexion and pronation ranges, the hand's rest axes, the
+    scoring weights and the shoulder's and wrist's limits."""
+    prefix = _side_prefix(side)
+    finger, palm = hand_axes(skeleton, side)
+    return native.ArmConstants(
+        a0=tuple(a0), f0=tuple(f0), sense=sense,
+        flexion=_range(skeleton, prefix + "elbow", "x", (-146.0, 0.0)),
+        pronation=_range(skeleton, prefix + "elbow", "y", (-90.0, 90.0)),
+        finger=tuple(finger), palm=tuple(palm), lesser_axis_weight=LESSER_AXIS_WEIGHT,
+        read_limit=READ_LIMIT, unread_cost=UNREAD_COST,
+        shoulder_clamp_cost=SHOULDER_CLAMP_COST, swivel_cost=SWIVEL_COST,
+        tolerance=np.radians(LIMIT_TOLERANCE_DEGREES), gimbal=LIMIT_THRESHOLDS[0],
+        near_gimbal=LIMIT_THRESHOLDS[1], lock_clamp=LIMIT_THRESHOLDS[2],
+        shoulder=kernel_box(skeleton, prefix + "shoulder"),
+        wrist=kernel_box(skeleton, prefix + "wrist"))
 
 
 def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np.ndarray]:
     """The arm of each (row, candidate) pair: pronation ``psi`` and flexion ``theta``, and
     the shoulder and wrist rotations ``q_sh``, ``q_wr`` before the limits.  Flexion and
-    pronation by two rounds of fixed-point iteration from no pronation (where every twist
-    branch of a row and swivel is the same arm, worked out once)."""
-    swivels, twists = np.asarray(SWIVELS), np.asarray(TWISTS)
+    pronation by two rounds of fixed-point iteration from no pronation, the arm then worked
+    out once more for the pronation found (in C: ``slcompile/native/arms.c``)."""
     if not len(rows):  # a batch whose rows are all free (or all fixed): nothing to work out
         return {"psi": np.zeros(0), "theta": np.zeros(0), "q_sh": np.zeros((0, 4)),
-                "q_wr": np.zeros((0, 4)), "turn": np.zeros(0), "r_wrist": np.zeros((0, 3, 3))}
-    turn, branch = swivels[candidate % len(SWIVELS)], twists[candidate // len(SWIVELS)]
-    angle = g.sense * turn
-    elbow_side = np.cos(angle)[:, None] * g.q[rows] + np.sin(angle)[:, None] * g.side_q[rows]
-    t_hat = g.t_hat[rows]
-    target_frame = np.stack([t_hat, cross(elbow_side, t_hat), elbow_side], axis=-1)
-    to_hand, distance = g.to_hand[rows], g.distance[rows]
-    near = None if g.near is None else g.near[rows]
-    flex_lo, flex_hi = g.flexion
-
-    def turned(theta, r_shoulder, hand_z):
-        # the z column of Rx(-theta) R_shoulder^T to_hand is all the pronation needs
-        m = np.einsum("nji,nj->ni", r_shoulder, hand_z)
-        raw = _wrap(np.arctan2(m[:, 0], np.cos(theta) * m[:, 2] - np.sin(theta) * m[:, 1])
-                    + branch)
-        if near is not None:
-            raw = np.where(np.isnan(near), raw, near + _wrap(raw - np.nan_to_num(near)))
-        return np.clip(raw, *g.pronation)
-
-    _, once, spread = np.unique(rows * len(SWIVELS) + candidate % len(SWIVELS),
-                                return_index=True, return_inverse=True)
-    theta, p = _flexion(g.a0, g.f0, distance[once], np.zeros(len(once)), flex_lo, flex_hi)
-    r_shoulder = _shoulder(target_frame[once], p)
-    spread = spread.reshape(-1)
-    psi = turned(theta[spread], r_shoulder[spread], to_hand[:, :, 2])
-    theta, p = _flexion(g.a0, g.f0, distance, psi, flex_lo, flex_hi)
-    r_shoulder = _shoulder(target_frame, p)
-    used, psi = psi, turned(theta, r_shoulder, to_hand[:, :, 2])
-    # the arm once more for the pronation found (where it did not change, it is that arm)
-    changed = np.flatnonzero(psi != used)
-    if len(changed):
-        theta[changed], p = _flexion(g.a0, g.f0, distance[changed], psi[changed], flex_lo,
-                                     flex_hi)
-        r_shoulder[changed] = _shoulder(target_frame[changed], p)
-    r_wrist = _rot_y(-psi) @ _rot_x(-theta) @ np.transpose(r_shoulder, (0, 2, 1)) @ to_hand
-    return {"psi": psi, "theta": theta, "q_sh": q_wxyz_from_matrix(r_shoulder),
-            "q_wr": q_wxyz_from_matrix(r_wrist), "turn": turn, "r_wrist": r_wrist}
+                "q_wr": np.zeros((0, 4))}
+    return native.arm_candidates(g.constants, rows, candidate, g.rows, g.near, SWIVELS_ARRAY,
+                                 TWISTS_ARRAY, score=False)
 
 
-def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, skeleton: Skeleton,
-            side: str, paired: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool = False
+            ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Every candidate of ``candidates`` for every row of ``rows`` (candidate-major; or, when
     ``paired``, candidate i for row i only): the score (len(candidates), len(rows); flat
-    when paired) and the arms, with their limited shoulder and wrist (``limited_sh``,
-    ``limited_wr``)."""
+    when paired) and the arms, with their shoulder and wrist through the limits
+    (``limited_sh``, ``limited_wr``).  A candidate's score is the hand's error after the
+    wrist's limits (the larger of its finger and palm errors plus ``LESSER_AXIS_WEIGHT`` x the
+    smaller, as a viewer reads a clamped wrist, plus ``UNREAD_COST`` for each past
+    ``READ_LIMIT``) + ``SHOULDER_CLAMP_COST`` x the shoulder's clamp (radians) +
+    ``SWIVEL_COST`` x the swivel's offset (in C: ``slcompile/native/arms.c``)."""
     every = candidates if paired else np.repeat(candidates, len(rows))
     if not len(every):
         empty = {key: np.zeros((0, 4)) for key in ("q_sh", "q_wr", "limited_sh", "limited_wr")}
         return np.zeros((len(candidates), 0)), {"psi": np.zeros(0), "theta": np.zeros(0),
                                                 **empty}
-    arm = _arms(g, rows if paired else np.tile(rows, len(candidates)), every)
-    prefix = _side_prefix(side)
-    planned, _ = apply_limits({prefix + "shoulder": arm["q_sh"], prefix + "wrist": arm["q_wr"]},
-                              skeleton)
-    arm["limited_sh"], arm["limited_wr"] = planned[prefix + "shoulder"], planned[prefix + "wrist"]
-    score = (_axes_error(arm.pop("r_wrist"), arm["limited_wr"], hand_axes(skeleton, side))
-             + SHOULDER_CLAMP_COST * _angle(arm["q_sh"], arm["limited_sh"])
-             + SWIVEL_COST * np.abs(arm.pop("turn")))
+    arm = native.arm_candidates(g.constants, rows if paired else np.tile(rows, len(candidates)),
+                                every, g.rows, g.near, SWIVELS_ARRAY, TWISTS_ARRAY, score=True)
+    score = arm.pop("score")
     return (score if paired else score.reshape(len(candidates), len(rows))), arm
-
-
-def _axes_error(wanted: np.ndarray, reached: np.ndarray, axes: tuple[np.ndarray, np.ndarray]
-                ) -> np.ndarray:
-    """Per row, how far the wrist rotation ``reached`` (N, 4) turns the hand's finger
-    direction and palm normal (``axes``, rest) off where the rotation ``wanted`` (N, 3, 3)
-    puts them (radians): the larger angle plus ``LESSER_AXIS_WEIGHT`` times the smaller, as
-    a viewer reads a clamped wrist (a turn about the finger moves the palm only), plus
-    ``UNREAD_COST`` for each of them past ``READ_LIMIT``."""
-    w, r = wanted, matrix_from_quaternion(reached)
-    finger, palm = (np.arccos(np.clip(np.einsum("ni,ni->n", w @ axis, r @ axis), -1.0, 1.0))
-                    for axis in axes)
-    return (np.maximum(finger, palm) + LESSER_AXIS_WEIGHT * np.minimum(finger, palm)
-            + UNREAD_COST[0] * (finger > READ_LIMIT) + UNREAD_COST[1] * (palm > READ_LIMIT))
-
-
-def _shoulder(target_frame: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Shoulder rotations taking the shoulder->wrist vector ``p`` (upper-arm frame) and the
-    elbow's bending plane onto each row's target frame."""
-    p_hat = p / np.linalg.norm(p, axis=-1, keepdims=True)
-    ref = np.array([-1.0, 0.0, 0.0])  # the elbow's flexion axis
-    n_s = ref - np.einsum("ni,i->n", p_hat, ref)[:, None] * p_hat
-    n_s /= np.linalg.norm(n_s, axis=-1, keepdims=True)
-    source = np.stack([p_hat, n_s, cross(p_hat, n_s)], axis=-1)
-    return target_frame @ np.transpose(source, (0, 2, 1))

@@ -1,0 +1,119 @@
+"""slcompile's compiled kernels: the inner loops that numpy would run as hundreds of calls over
+a batch, written row by row in C (``*.c`` here) and loaded with ctypes.
+
+The library is built with the package (the wheel's build hook, ``tools/hatch_native.py``), or in
+a checkout by ``python slcompile/native/build.py``.  Each kernel has a numpy-facing wrapper here
+that checks shapes and types and allocates the outputs; the C never keeps state.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+from numpy.ctypeslib import ndpointer
+
+from slcompile.native.build import library_name
+
+_FOLDER = Path(__file__).resolve().parent
+_F64 = ndpointer(np.float64, flags="C_CONTIGUOUS")
+_U8 = ndpointer(np.uint8, flags="C_CONTIGUOUS")
+
+
+_D = ctypes.c_double
+
+
+class JointBox(ctypes.Structure):
+    """A joint's limits for the C kernels: its Euler order (axes, sign) and the ranges listed
+    in that order (radians); ``has_limits`` 0 for a free joint."""
+
+    _fields_ = [("has_limits", ctypes.c_int), ("axes", ctypes.c_int * 3), ("sign", _D),
+                ("lo", _D * 3), ("hi", _D * 3)]
+
+
+class ArmConstants(ctypes.Structure):
+    """What the pairs of one :func:`arm_candidates` call share (``arms.c``'s ArmConstants)."""
+
+    _fields_ = [("a0", _D * 3), ("f0", _D * 3), ("sense", _D), ("flexion", _D * 2),
+                ("pronation", _D * 2), ("finger", _D * 3), ("palm", _D * 3),
+                ("lesser_axis_weight", _D), ("read_limit", _D), ("unread_cost", _D * 2),
+                ("shoulder_clamp_cost", _D), ("swivel_cost", _D), ("tolerance", _D),
+                ("gimbal", _D), ("near_gimbal", _D), ("lock_clamp", _D),
+                ("shoulder", JointBox), ("wrist", JointBox)]
+
+
+def _load() -> ctypes.CDLL:
+    path = _FOLDER / library_name(_FOLDER)
+    if not path.exists():
+        raise ImportError(f"slcompile's compiled kernels are not built ({path.name} is missing "
+                          f"in {_FOLDER}): reinstall slcompile (pip install .), or in a "
+                          f"checkout run: python slcompile/native/build.py")
+    library = ctypes.CDLL(str(path))
+    library.clamp_rows.argtypes = [_F64, ctypes.c_int64, ctypes.c_int, ctypes.c_int,
+                                   ctypes.c_int, ctypes.c_double, _F64, _F64, ctypes.c_double,
+                                   ctypes.c_double, ctypes.c_double, ctypes.c_double, _F64, _U8,
+                                   _F64]
+    library.clamp_rows.restype = None
+    _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
+    library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
+                                       _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
+                                       _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
+                                       _F64, _F64, _F64, _F64, _F64]
+    library.arm_candidates.restype = None
+    return library
+
+
+_LIBRARY = _load()
+
+
+def clamp_rows(quats: np.ndarray, axes: tuple[int, int, int], even: bool, lo: np.ndarray,
+               hi: np.ndarray, tolerance: float, thresholds: tuple[float, float, float]
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``limits.c``'s ``clamp_rows``: quaternions (N, 4) of one Euler order (the indices of its
+    axes, whether it is even) clamped to the boxes [lo, hi] (N, 3), with the thresholds on the
+    middle angle's cosine (gimbal, near the lock, lock clamp); see
+    :func:`slcompile.body.limits._clamp_rows`."""
+    quats = np.ascontiguousarray(quats, dtype=np.float64)
+    lo = np.ascontiguousarray(lo, dtype=np.float64)
+    hi = np.ascontiguousarray(hi, dtype=np.float64)
+    rows = len(quats)
+    if quats.shape != (rows, 4) or lo.shape != (rows, 3) or hi.shape != (rows, 3):
+        raise ValueError(f"clamp_rows: shapes {quats.shape}, {lo.shape}, {hi.shape}")
+    result, outside, moved = np.empty((rows, 4)), np.empty(rows, np.uint8), np.empty(rows)
+    _LIBRARY.clamp_rows(quats, rows, *axes, 1.0 if even else -1.0, lo, hi, float(tolerance),
+                        *map(float, thresholds), result, outside, moved)
+    return result, outside.view(bool), moved
+
+
+def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.ndarray,
+                   geometry: tuple[np.ndarray, ...], near: np.ndarray | None,
+                   swivels: np.ndarray, twists: np.ndarray, score: bool
+                   ) -> dict[str, np.ndarray]:
+    """``arms.c``'s ``arm_candidates``: for each pair (``rows[n]``, ``candidates[n]``) the arm
+    (``psi``, ``theta``, ``q_sh``, ``q_wr``) and, with ``score``, its shoulder and wrist through
+    the limits (``limited_sh``, ``limited_wr``) and its ``score``.  ``geometry`` is the batch's
+    per-row distance (R,), target direction, elbow side and the side across it (R, 3 each) and
+    hand in the clavicle's frame (R, 3, 3); ``near`` (R,) the pronations to stay near, or None.
+    See :func:`slcompile.solve.arms._arms`."""
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    candidates = np.ascontiguousarray(candidates, dtype=np.int64)
+    distance, t_hat, q_side, across, to_hand = (np.ascontiguousarray(a, dtype=np.float64)
+                                                for a in geometry)
+    count = len(rows)
+    if candidates.shape != (count,) or (count and rows.max() >= len(distance)):
+        raise ValueError(f"arm_candidates: {count} rows, candidates {candidates.shape}")
+    near_array = None if near is None else np.ascontiguousarray(near, dtype=np.float64)
+    out = {"psi": np.empty(count), "theta": np.empty(count), "q_sh": np.empty((count, 4)),
+           "q_wr": np.empty((count, 4))}
+    scored = {"limited_sh": np.empty((count, 4)), "limited_wr": np.empty((count, 4)),
+              "score": np.empty(count)} if score else {}
+    spare = np.empty(0)
+    swivels = np.ascontiguousarray(swivels, dtype=np.float64)
+    _LIBRARY.arm_candidates(
+        ctypes.byref(constants), count, rows, candidates, distance, t_hat, q_side, across,
+        to_hand, None if near_array is None else near_array.ctypes.data, swivels, len(swivels),
+        np.ascontiguousarray(twists, dtype=np.float64), int(score), out["psi"], out["theta"],
+        out["q_sh"], out["q_wr"], scored.get("limited_sh", spare),
+        scored.get("limited_wr", spare), scored.get("score", spare))
+    return {**out, **scored}

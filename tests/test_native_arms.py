@@ -1,0 +1,57 @@
+"""The C arm candidates (slcompile/native/arms.c) against their numpy reference
+(tests/reference_arms.py): for every candidate of a batch of wrist targets and hands around
+the body, the same pronation, flexion, shoulder and wrist rotations, clamps and score to
+rounding."""
+
+import numpy as np
+import pytest
+
+import reference_arms
+from slcompile.body import load_skeleton
+from slcompile.solve.arms import SWIVELS, TWISTS, _arms, _geometry, _scored, hand_orientations
+
+SKELETON = load_skeleton()
+
+
+def _batch(side: str, count: int, seed: int, near: bool):
+    rng = np.random.default_rng(seed)
+    x = -0.25 if side == "right" else 0.25
+    targets = np.array([x, 1.25, 0.25]) + rng.normal(scale=[0.2, 0.25, 0.15], size=(count, 3))
+    targets[: count // 10] *= 3  # far beyond reach: the clavicle helps
+    hands = hand_orientations(SKELETON, side, rng.normal(size=(count, 3)),
+                              rng.normal(size=(count, 3)))
+    pronation = rng.uniform(-1.5, 1.5, count) if near else None
+    if near:
+        pronation[::3] = np.nan
+    return _geometry(SKELETON, side, targets, hands, None, pronation)[0]
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+@pytest.mark.parametrize("near", [False, True])
+def test_the_c_candidates_are_the_reference_to_rounding(side, near):
+    g = _batch(side, 400, 1 + near, near)
+    ref = reference_arms.geometry_of(g)
+    rows = np.arange(400)
+    candidates = np.arange(len(SWIVELS) * len(TWISTS))
+    score, arm = _scored(g, rows, candidates)
+    want_score, want = reference_arms.scored(ref, rows, candidates, SKELETON, side)
+    assert score.shape == want_score.shape == (len(candidates), len(rows))
+    assert set(arm) == set(want)
+    for key in ("psi", "theta", "q_sh", "q_wr"):
+        assert np.allclose(arm[key], want[key], rtol=0, atol=1e-9), key
+    # the limits may tip a tie between two clamps the other way (tests/test_native_limits.py)
+    for key in ("limited_sh", "limited_wr"):
+        apart = np.abs(arm[key] - want[key]).max(axis=-1) > 1e-9
+        assert apart.mean() < 1e-3, (key, apart.sum())
+    # a joint the limits leave alone has a clamp of 2 arccos(1 - rounding): about 1e-8 rad,
+    # times SHOULDER_CLAMP_COST
+    assert np.allclose(score, want_score, rtol=0, atol=1e-5)
+    best, want_best = score.argmin(axis=0), want_score.argmin(axis=0)
+    differ = best != want_best  # only where two candidates tie to rounding
+    assert differ.mean() < 0.01
+    assert np.allclose(score[best[differ], rows[differ]],
+                       want_score[want_best[differ], rows[differ]], rtol=0, atol=1e-5)
+    fixed = _arms(g, rows, candidates[rows % len(candidates)])
+    for key, value in fixed.items():
+        assert np.allclose(value, arm[key].reshape(len(candidates), len(rows), *value.shape[1:])[
+            rows % len(candidates), rows], rtol=0, atol=0), key

@@ -1,0 +1,74 @@
+"""The C clamp (slcompile/native/limits.c) against its numpy reference
+(tests/reference_limits.py): the same rows changed, the same rotations to rounding, and where
+rounding tips a tie between two clamps the other way, a clamp inside the box all the same."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import reference_limits
+from slcompile.body.limits import _clamp_rows, outside_box, quaternion_from_euler
+
+ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+TOLERANCE = np.radians(1e-6)
+
+
+def _rows(seed: int, order: str, count: int = 20000):
+    """Random rotations, a quarter of them near gimbal lock and some at it, in random boxes
+    (some of them the whole +-90, some with a middle range past 90)."""
+    rng = np.random.default_rng(seed)
+    quats = rng.normal(size=(count, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    angles = rng.uniform(-np.pi, np.pi, (count, 3))
+    angles[:, 1] = rng.uniform(-np.pi / 2, np.pi / 2, count)
+    near = count // 4
+    angles[:near, 1] = np.copysign(np.pi / 2 - 10.0 ** rng.uniform(-12, -1, near),
+                                   angles[:near, 1])
+    angles[near:near + count // 12, 1] = np.copysign(np.pi / 2, angles[near:near + count // 12, 1])
+    quats = np.concatenate([quats, quaternion_from_euler(angles, order)])
+    lo = np.radians(rng.uniform(-170, 0, (len(quats), 3)))
+    hi = np.radians(rng.uniform(0, 170, (len(quats), 3)))
+    lo[::7], hi[::7] = np.radians(-90.0), np.radians(90.0)
+    lo[::5, 1], hi[::5, 1] = np.radians(-120.0), np.radians(120.0)
+    return quats, lo, hi
+
+
+def _outside(quats, order, lo, hi):
+    return outside_box(quats, order, lo, hi, 1e-7)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_the_c_clamp_is_the_reference_to_rounding(order):
+    quats, lo, hi = _rows(ORDERS.index(order), order)
+    want, want_changed, want_moved = reference_limits.clamp_rows(quats, order, lo, hi, TOLERANCE)
+    got, changed, moved = _clamp_rows(quats, order, lo, hi, TOLERANCE)
+    assert np.array_equal(changed, want_changed)
+    assert 0.3 < changed.mean() < 0.9  # both kinds of rows are tested
+    apart = np.abs(got - want).max(axis=1) > 1e-9
+    assert apart.mean() < 1e-3, apart.sum()
+    assert np.allclose(moved[~apart], want_moved[~apart], atol=1e-9)
+    # where they part (a tie between two clamps, tipped by rounding) the C clamp is inside its
+    # box wherever the reference's is (at the lock a clamp can be a hair outside in both)
+    assert not (_outside(got[apart], order, lo[apart], hi[apart])
+                & ~_outside(want[apart], order, lo[apart], hi[apart])).any()
+    assert np.array_equal(got[~changed], quats[~changed])  # a row inside is kept as given
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: sum(v * v for v in q) > 1e-3),
+       st.sampled_from(ORDERS),
+       st.lists(st.integers(-180, 0), min_size=3, max_size=3),
+       st.lists(st.integers(0, 180), min_size=3, max_size=3))
+def test_the_c_clamp_of_one_rotation(quat, order, lo, hi):
+    quats = np.array([quat]) / np.linalg.norm(quat)
+    lo, hi = np.radians([lo], dtype=float), np.radians([hi], dtype=float)
+    got, changed, moved = _clamp_rows(quats, order, lo, hi, TOLERANCE)
+    want, want_changed, want_moved = reference_limits.clamp_rows(quats, order, lo, hi, TOLERANCE)
+    assert changed[0] == want_changed[0]
+    assert abs(np.linalg.norm(got[0]) - 1) < 1e-12
+    assert got[0] @ quats[0] >= 0  # the caller's hemisphere
+    if np.abs(got - want).max() <= 1e-9:
+        assert abs(moved[0] - want_moved[0]) < 1e-9
+    else:
+        assert _outside(got, order, lo, hi) <= _outside(want, order, lo, hi)
