@@ -173,3 +173,14 @@ def test_a_step_whose_euler_way_crosses_the_lock_is_checked_along_its_slerp():
                              avatar=choose_avatar("woman"), mesh=False,
                              options=CompileOptions(speed=2.0))
     assert plausible_but_for_the_torso(output.gltf.glb()) == []
+
+
+def test_a_shrug_composed_onto_keys_on_the_edge_of_a_range_keeps_its_slerps_inside():
+    # on the Boy at double speed, a shoulder shrug composed onto the left clavicle's keys left
+    # two neighbouring keys on the edge of its z range (-5 degrees) with x and y turning 26
+    # degrees between them: the slerp between them dipped to -5.55 (keys are put between)
+    sign = ("M572x579S36f2c507x474S17832509x532S37716529x430S37117487x545S1f751541x531"
+            "S25e11516x441S28318486x548")
+    output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar("boy"),
+                             mesh=False, options=CompileOptions(speed=2.0))
+    assert plausible_but_for_the_torso(output.gltf.glb()) == []

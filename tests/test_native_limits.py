@@ -56,7 +56,8 @@ def test_the_c_clamp_is_the_reference_to_rounding(order):
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: sum(v * v for v in q) > 1e-3),
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(
+           lambda q: sum(v * v for v in q) > 1e-3),
        st.sampled_from(ORDERS),
        st.lists(st.integers(-180, 0), min_size=3, max_size=3),
        st.lists(st.integers(0, 180), min_size=3, max_size=3))

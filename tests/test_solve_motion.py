@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from slcompile.body import load_skeleton
-from slcompile.body.limits import apply_limits, euler_from_quaternion, quaternion_from_euler
+from slcompile.body.limits import (apply_limits, euler_from_quaternion, outside_box,
+                                   quaternion_from_euler)
 from slcompile.ir.pose import JointKeys
 from slcompile.pipeline import check
 from slcompile.resolve import resolve
@@ -15,7 +16,7 @@ from slcompile.solve import solve_arm
 from slcompile.solve.arms import hand_orientations, solve_arms
 from slcompile.solve.body import BodyModel
 from slcompile.solve.interpolate import PoseInterpolator, _lock_sine_along
-from slcompile.solve.motion import merge_shared, solve_plans
+from slcompile.solve.motion import _inside_between, merge_shared, solve_plans
 from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.timing import minimum_jerk
 from slcompile.syntax import parse
@@ -181,11 +182,43 @@ def test_a_shrug_composed_onto_the_arms_clavicle_stays_within_the_limits():
     shrug = JointKeys((joint, "skullbase"), times, np.stack([
         quaternion_from_euler(np.radians([[20.0, 0.0, 0.0]] * 3), "zxy"),
         np.tile([1.0, 0.0, 0.0, 0.0], (3, 1))]))
-    joints, rotations, face, clamped = merge_shared((joint,), times, arm[None], (shrug,),
-                                                    SKELETON)
-    assert joints == (joint,) and [t.joints for t in face] == [("skullbase",)]
+    keyed, rotations, face, clamped, where = merge_shared((joint,), times, arm[None], (shrug,),
+                                                          SKELETON)
+    # about one axis, the slerps between the keys stay inside: no key is put between them
+    assert np.array_equal(keyed, times) and list(where) == [0, 1, 2]
+    assert [t.joints for t in face] == [("skullbase",)]
     _, report = apply_limits({joint: rotations[0]}, SKELETON)
     assert report.count == 0, "every composed key is within the limits"
     assert clamped == 2  # 20 + 45 and 20 + 35 are past 50; 20 + 20 is not
     np.testing.assert_allclose(angles_between(rotations[0], arm), np.radians([20.0, 5.0, 15.0]),
                                atol=1e-9)
+
+
+def test_keys_put_between_composed_keys_keep_their_slerps_inside_and_the_rest_as_shown():
+    # two keys of the left clavicle on the edge of its z range (-5 degrees, zxy) with x and y
+    # turning 26 degrees between them: a viewer's slerp dips half a degree past the edge, so
+    # keys go between them; the skull base, keyed there too, stays on its own slerp
+    joint = "l_acromioclavicular"
+    times = np.array([0.0, 0.1])
+    edge = quaternion_from_euler(np.radians([[-5.0, 0.0, 0.0], [-5.0, -24.4, -10.0]]), "zxy")
+    nod = quaternion_from_euler(np.radians([[0.0, 0.0, 0.0], [15.0, 0.0, 0.0]]), "xyz")
+    keyed, rotations, where = _inside_between((joint, "skullbase"), times,
+                                              np.stack([edge, nod]), (joint,), SKELETON)
+    assert len(keyed) > 2 and list(where) == [0, len(keyed) - 1]
+    np.testing.assert_allclose(rotations[1], _along(nod[0], nod[1], keyed / 0.1), atol=1e-12)
+    box = SKELETON.limits_of(joint)
+    lo = np.radians([[r.lo for r in box.ranges_in_order]])
+    hi = np.radians([[r.hi for r in box.ranges_in_order]])
+    between = np.concatenate([_along(rotations[0][k], rotations[0][k + 1], np.linspace(0, 1, 17))
+                              for k in range(len(keyed) - 1)])
+    assert not outside_box(between, box.order, np.repeat(lo, len(between), 0),
+                           np.repeat(hi, len(between), 0), np.radians(0.5)).any()
+    plain = _along(edge[0], edge[1], np.linspace(0, 1, 17))
+    assert outside_box(plain, box.order, np.repeat(lo, 17, 0), np.repeat(hi, 17, 0),
+                       np.radians(0.25)).any(), "without the keys it would leave the limits"
+
+
+def _along(q0, q1, fractions):
+    """The slerp from q0 to q1 at each of the fractions."""
+    count = len(fractions)
+    return slerp(np.tile(q0, (count, 1)), np.tile(q1, (count, 1)), fractions)

@@ -32,7 +32,9 @@ static double clip(double x, double lo, double hi) { return x < lo ? lo : (x > h
 
 static double max0(double x) { return x > 0 ? x : 0.0; }
 
-static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static double dot3(const double *a, const double *b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 static void cross3(const double *a, const double *b, double *out) {
     out[0] = a[1] * b[2] - a[2] * b[1];
@@ -90,7 +92,8 @@ static void shoulder(const double frame[3][3], const double *p, double out[3][3]
 static double turned(const ArmConstants *k, double theta, const double r_sh[3][3],
                      const double *hand_z, double branch, double near) {
     double m[3];
-    for (int i = 0; i < 3; i++) m[i] = r_sh[0][i] * hand_z[0] + r_sh[1][i] * hand_z[1] + r_sh[2][i] * hand_z[2];
+    for (int i = 0; i < 3; i++)
+        m[i] = r_sh[0][i] * hand_z[0] + r_sh[1][i] * hand_z[1] + r_sh[2][i] * hand_z[2];
     double raw = sl_wrap(atan2(m[0], cos(theta) * m[2] - sin(theta) * m[1]) + branch);
     if (!isnan(near)) raw = near + sl_wrap(raw - near);
     return clip(raw, k->pronation[0], k->pronation[1]);
@@ -213,9 +216,9 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
         if (!score) continue;
         limited(k, &k->shoulder, q_sh + 4 * n, limited_sh + 4 * n);
         limited(k, &k->wrist, q_wr + 4 * n, limited_wr + 4 * n);
-        double agree = fabs(q_sh[4 * n] * limited_sh[4 * n] + q_sh[4 * n + 1] * limited_sh[4 * n + 1]
-                            + q_sh[4 * n + 2] * limited_sh[4 * n + 2]
-                            + q_sh[4 * n + 3] * limited_sh[4 * n + 3]);
+        const double *asked = q_sh + 4 * n, *got = limited_sh + 4 * n;
+        double agree = fabs(asked[0] * got[0] + asked[1] * got[1] + asked[2] * got[2]
+                            + asked[3] * got[3]);
         double shoulder_clamp = 2 * acos(clip(agree, -1.0, 1.0));
         score_out[n] = axes_error(k, (const double (*)[3])r_wrist, limited_wr + 4 * n)
                        + k->shoulder_clamp_cost * shoulder_clamp + k->swivel_cost * fabs(turn);

@@ -27,7 +27,8 @@ from slcompile.solve.body import BodyModel
 from slcompile.solve.clearance import TorsoClearance, Via
 from slcompile.solve.face import face_tracks
 from slcompile.solve.layout import Laid, MotionOptions, lay_out, transition_frames
-from slcompile.solve.quaternions import angles_between
+from slcompile.solve.interpolate import PoseInterpolator
+from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
@@ -305,8 +306,9 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     kept = tuple(j for j, m in zip(joints, moving.tolist()) if m)
     face, face_clamped = face_tracks(plan, list(laid.phase_spans), laid.end, fps,
                                      body.skeleton)
-    kept, rotations, face, merge_clamped = merge_shared(kept, times_s, rotations, face,
-                                                        body.skeleton)
+    times_s, rotations, face, merge_clamped, where_merged = merge_shared(
+        kept, times_s, rotations, face, body.skeleton)
+    where = where_merged[where]  # the laid keys' places among the keys now
     segment_dicts = tuple(_seconds(s, fps) for s in laid.segments)
     clamped = laid.clamped + face_clamped + merge_clamped
     extras = {"source": plan.source, "segments": segment_dicts, "clamped": clamped}
@@ -329,11 +331,14 @@ def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     """A non-manual rotation of a joint the arm also moves (a shrug of the clavicle, say) is
     composed onto the arm's keys (sampled at the arm's times), so each joint has one track;
     the composed keys go through the limits (each part was within them, their product need
-    not be), and how many the limits changed is returned last.
+    not be), and where a viewer's slerp between two composed keys would leave the limits (two
+    keys on the edge of a range, the other angles turning far) keys are put between them
+    (:func:`_inside_between`).  Returns the key times, the rotations, the face's other tracks,
+    how many rotations the limits changed, and where each given key now is.
     A sentence needs it too: one sign's arm may move the joint another sign's face shrugs."""
     shared = [(t, j) for t in face if t.path == "rotation" for j in t.joints if j in joints]
     if not shared:
-        return joints, rotations, face, 0
+        return times, rotations, face, 0, np.arange(len(times))
     rotations = rotations.copy()
     composed = {}
     for track, joint in shared:
@@ -346,6 +351,8 @@ def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     limited, report = apply_limits(composed, skeleton)
     for joint, keys in limited.items():
         rotations[joints.index(joint)] = keys
+    times, rotations, where = _inside_between(joints, times, rotations, tuple(limited),
+                                              skeleton)
     merged = []
     for track in face:
         if track.path != "rotation" or not set(track.joints) & set(joints):
@@ -355,7 +362,27 @@ def merge_shared(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
         if keep:
             merged.append(JointKeys(tuple(track.joints[i] for i in keep), track.times_s,
                                     track.values[keep]))
-    return joints, rotations, tuple(merged), report.count
+    return times, rotations, tuple(merged), report.count, where
+
+
+def _inside_between(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarray,
+                    composed: tuple[str, ...], skeleton: Skeleton
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The keys (J, K, 4) at ``times`` with keys put in where the ``composed`` joints' slerps
+    would leave their limits (:meth:`PoseInterpolator.densify` of those joints); every other
+    joint is keyed there on its own slerp, which a viewer shows between its keys anyway.
+    Also where each given key now is."""
+    index = [joints.index(joint) for joint in composed]
+    dense, dense_times, where = PoseInterpolator(skeleton, composed).densify(
+        np.transpose(rotations[index], (1, 0, 2)), times)
+    if len(dense_times) == len(times):
+        return times, rotations, where
+    pair = np.clip(np.searchsorted(times, dense_times, side="right") - 1, 0, len(times) - 2)
+    fraction = (dense_times - times[pair]) / (times[pair + 1] - times[pair])
+    out = slerp(rotations[:, pair], rotations[:, pair + 1], fraction[None])
+    out[:, where] = rotations
+    out[index] = np.transpose(dense, (1, 0, 2))
+    return dense_times, out, where
 
 
 def _seconds(segment: dict, fps: float) -> dict:

@@ -140,8 +140,8 @@ def sentence_clip(name: str, signs: Sequence[SolvedSign], pauses: Sequence[float
         used = np.array([j in moving for j in joints]) | np.any(
             np.abs(rotations - IDENTITY) > 0.0, axis=(1, 2))
         joints = tuple(j for j, u in zip(joints, used) if u)
-        _, rotations, face, merge_clamped = merge_shared(joints, times, rotations[used], face,
-                                                         body.skeleton)
+        times, rotations, face, merge_clamped, _ = merge_shared(joints, times, rotations[used],
+                                                                face, body.skeleton)
         tracks.extend(keyed_groups(joints, times, rotations))
     else:
         merge_clamped = 0
