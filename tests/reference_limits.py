@@ -112,3 +112,30 @@ def _clamp_circular(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.nd
     nearest = np.where(tie, np.where(np.abs(lo) <= np.abs(hi), lo, hi),
                        np.where(to_lo < to_hi, lo, hi))
     return np.where(outside, np.broadcast_to(nearest, angles.shape), angles)
+
+
+def euler_in_box(quats, order, lo, hi):
+    """The former numpy ``slcompile.body.limits.euler_in_box``."""
+    angles = euler_from_quaternion(quats, order)
+    other = _other_euler(angles)
+    better = box_excess(other, lo, hi) < box_excess(angles, lo, hi) - 1e-12
+    return np.where(better[:, None], other, angles)
+
+
+def outside_box(quats, order, lo, hi, tolerance):
+    """The former numpy ``slcompile.body.limits.outside_box``."""
+    angles = euler_from_quaternion(quats, order)
+    outside = box_excess(angles, lo, hi) > tolerance
+    rows = np.flatnonzero(outside)
+    outside[rows] = box_excess(_other_euler(angles[rows]), lo[rows], hi[rows]) > tolerance
+    return outside
+
+
+def halfway_outside(first, last, order, lo, hi, tolerance):
+    """The halfway check as ``slcompile.solve.interpolate`` wrote it in numpy: the triples'
+    quaternions, their normalised sum the shorter way, :func:`outside_box` of it."""
+    q0, q1 = quaternion_from_euler(first, order), quaternion_from_euler(last, order)
+    dot = np.sum(q0 * q1, axis=-1, keepdims=True)
+    total = q0 + np.where(dot < 0, -q1, q1)
+    return outside_box(total / np.linalg.norm(total, axis=-1, keepdims=True), order, lo, hi,
+                       tolerance)

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference_limits
-from slcompile.body.limits import _clamp_rows, outside_box, quaternion_from_euler
+from slcompile.body.limits import (_clamp_rows, euler_in_box, halfway_outside,
+                                   matrix_from_quaternion, outside_box, quaternion_from_euler)
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 TOLERANCE = np.radians(1e-6)
@@ -73,3 +74,26 @@ def test_the_c_clamp_of_one_rotation(quat, order, lo, hi):
         assert abs(moved[0] - want_moved[0]) < 1e-9
     else:
         assert _outside(got, order, lo, hi) <= _outside(want, order, lo, hi)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_the_c_triples_in_the_box_and_the_box_checks_are_the_reference_to_rounding(order):
+    quats, lo, hi = _rows(10 + ORDERS.index(order), order)
+    angles = euler_in_box(quats, order, lo, hi)
+    want = reference_limits.euler_in_box(quats, order, lo, hi)
+    # at the lock the first and last angle are a tie of splits: the rotation is the same
+    same = np.abs(angles - want).max(axis=1) < 1e-9
+    assert same.mean() > 0.999
+    np.testing.assert_allclose(matrix_from_quaternion(quaternion_from_euler(angles[~same], order)),
+                               matrix_from_quaternion(quaternion_from_euler(want[~same], order)),
+                               atol=1e-6)
+    for tolerance in (1e-7, np.radians(0.25)):
+        found = outside_box(quats, order, lo, hi, tolerance)
+        assert 0.2 < found.mean() < 0.9
+        assert (found != reference_limits.outside_box(quats, order, lo, hi, tolerance)
+                ).mean() < 1e-3
+    first, last = angles[:-1], angles[1:]
+    strays = halfway_outside(first, last, order, lo[1:], hi[1:], np.radians(0.25))
+    want_strays = reference_limits.halfway_outside(first, last, order, lo[1:], hi[1:],
+                                                   np.radians(0.25))
+    assert 0.05 < strays.mean() and (strays != want_strays).mean() < 1e-3

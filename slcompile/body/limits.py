@@ -145,11 +145,10 @@ def kernel_box(skeleton: Skeleton, name: str) -> native.JointBox:
 def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Euler angles (N, 3) in ``order`` of quaternions (N, 4), as the one of a rotation's two
     triples that lies in the box [lo, hi] (N, 3; radians) or nearer to it: a joint whose middle
-    range reaches past 90 degrees (a shoulder raised above its height) has its pose there."""
-    angles = euler_from_quaternion(quats, order)
-    other = _other_euler(angles)
-    better = box_excess(other, lo, hi) < box_excess(angles, lo, hi) - 1e-12
-    return np.where(better[:, None], other, angles)
+    range reaches past 90 degrees (a shoulder raised above its height) has its pose there.
+    In C (``slcompile/native/limits.c``), as :func:`euler_from_quaternion` and
+    :func:`box_excess` work it out."""
+    return native.euler_in_box_rows(quats, _kernel_order(order), lo, hi)
 
 
 def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
@@ -157,12 +156,23 @@ def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     """Which quaternions (N, 4) lie more than ``tolerance`` (radians) outside the box [lo, hi]
     (N, 3) of Euler ``order``: where both of a rotation's triples are (its second worked out
     only where its first is that far out: most rotations checked are inside with their
-    first)."""
-    angles = euler_from_quaternion(quats, order)
-    outside = box_excess(angles, lo, hi) > tolerance
-    rows = np.flatnonzero(outside)
-    outside[rows] = box_excess(_other_euler(angles[rows]), lo[rows], hi[rows]) > tolerance
-    return outside
+    first).  In C (``slcompile/native/limits.c``)."""
+    return native.outside_box_rows(quats, _kernel_order(order), lo, hi, tolerance)
+
+
+def halfway_outside(first: np.ndarray, last: np.ndarray, order: str, lo: np.ndarray,
+                    hi: np.ndarray, tolerance: float) -> np.ndarray:
+    """Whether a viewer's slerp between the rotations of Euler triples ``first`` and ``last``
+    (N, 3 each, in ``order``) lies more than ``tolerance`` outside the box [lo, hi] (N, 3)
+    halfway (where such a slerp strays furthest): :func:`outside_box` of the normalised sum
+    of their quaternions (:func:`quaternion_from_euler`), the shorter way, in one C pass."""
+    return native.halfway_outside_rows(first, last, _kernel_order(order), lo, hi, tolerance)
+
+
+def _kernel_order(order: str) -> tuple[int, int, int, float, float]:
+    """An Euler order as the C kernels take it: its axes, its sign, the gimbal threshold."""
+    i, j, k = (AXES.index(a) for a in order)
+    return i, j, k, 1.0 if order in _EVEN_ORDERS else -1.0, _GIMBAL
 
 
 def clamp_distance(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -208,7 +218,7 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
 
     Worked out row by row in C (``slcompile/native/limits.c``): one pass over the batch.
     """
-    i, j, k = (AXES.index(a) for a in order)
+    i, j, k, _, _ = _kernel_order(order)
     return native.clamp_rows(quats, (i, j, k), order in _EVEN_ORDERS, lo, hi, tolerance,
                              LIMIT_THRESHOLDS)
 

@@ -55,6 +55,14 @@ def _load() -> ctypes.CDLL:
                                    ctypes.c_double, ctypes.c_double, ctypes.c_double, _F64, _U8,
                                    _F64]
     library.clamp_rows.restype = None
+    order = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_double]
+    library.outside_box_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64, _F64,
+                                         ctypes.c_double, _U8]
+    library.euler_in_box_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64, _F64, _F64]
+    library.halfway_outside_rows.argtypes = [_F64, _F64, ctypes.c_int64, *order, _F64, _F64,
+                                             ctypes.c_double, _U8]
+    for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows"):
+        getattr(library, name).restype = None
     _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
     library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
                                        _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
@@ -84,6 +92,47 @@ def clamp_rows(quats: np.ndarray, axes: tuple[int, int, int], even: bool, lo: np
     _LIBRARY.clamp_rows(quats, rows, *axes, 1.0 if even else -1.0, lo, hi, float(tolerance),
                         *map(float, thresholds), result, outside, moved)
     return result, outside.view(bool), moved
+
+
+def _rows(*arrays: np.ndarray, width: tuple[int, ...]) -> list[np.ndarray]:
+    """The arrays as C-contiguous float64, checked to have the same rows and these widths."""
+    out = [np.ascontiguousarray(a, dtype=np.float64) for a in arrays]
+    rows = len(out[0])
+    if any(a.shape != (rows, w) for a, w in zip(out, width)):
+        raise ValueError(f"expected rows of widths {width}, got {[a.shape for a in out]}")
+    return out
+
+
+def outside_box_rows(quats: np.ndarray, order: tuple, lo: np.ndarray, hi: np.ndarray,
+                     tolerance: float) -> np.ndarray:
+    """``limits.c``'s ``outside_box_rows``: which quaternions (N, 4) lie more than
+    ``tolerance`` outside their boxes [lo, hi] (N, 3) of the Euler ``order`` (its axes, the
+    sign, the gimbal threshold); see :func:`slcompile.body.limits.outside_box`."""
+    quats, lo, hi = _rows(quats, lo, hi, width=(4, 3, 3))
+    out = np.empty(len(quats), np.uint8)
+    _LIBRARY.outside_box_rows(quats, len(quats), *order, lo, hi, float(tolerance), out)
+    return out.view(bool)
+
+
+def euler_in_box_rows(quats: np.ndarray, order: tuple, lo: np.ndarray, hi: np.ndarray
+                      ) -> np.ndarray:
+    """``limits.c``'s ``euler_in_box_rows``; see :func:`slcompile.body.limits.euler_in_box`."""
+    quats, lo, hi = _rows(quats, lo, hi, width=(4, 3, 3))
+    out = np.empty((len(quats), 3))
+    _LIBRARY.euler_in_box_rows(quats, len(quats), *order, lo, hi, out)
+    return out
+
+
+def halfway_outside_rows(first: np.ndarray, last: np.ndarray, order: tuple, lo: np.ndarray,
+                         hi: np.ndarray, tolerance: float) -> np.ndarray:
+    """``limits.c``'s ``halfway_outside_rows``: whether the slerp halfway between the rotations
+    of Euler triples ``first`` and ``last`` (N, 3 each) lies more than ``tolerance`` outside
+    the boxes [lo, hi] (N, 3); see :func:`slcompile.body.limits.halfway_outside`."""
+    first, last, lo, hi = _rows(first, last, lo, hi, width=(3, 3, 3, 3))
+    out = np.empty(len(first), np.uint8)
+    _LIBRARY.halfway_outside_rows(first, last, len(first), *order, lo, hi, float(tolerance),
+                                  out)
+    return out.view(bool)
 
 
 def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.ndarray,

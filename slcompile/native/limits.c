@@ -258,3 +258,60 @@ void clamp_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
         moved[r] = distance;
     }
 }
+
+/* whether rotation q lies more than tolerance outside the box with both of its triples */
+static int outside_one(const double *q, Order o, const double *lo, const double *hi,
+                       double tolerance) {
+    double first[3], second[3];
+    euler(q, o, first);
+    if (box_excess(first, lo, hi) <= tolerance) return 0;
+    other_euler(first, second);
+    return box_excess(second, lo, hi) > tolerance;
+}
+
+/* limits.outside_box: per row of quats (w, x, y, z), whether it lies more than tolerance
+ * outside its box [lo, hi] (radians, listed in the order) with both of its Euler triples */
+void outside_box_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int axis_k,
+                      double sign, double gimbal, const double *lo, const double *hi,
+                      double tolerance, uint8_t *out) {
+    Order o = {axis_i, axis_j, axis_k, sign, gimbal};
+    for (int64_t r = 0; r < rows; r++)
+        out[r] = outside_one(quats + 4 * r, o, lo + 3 * r, hi + 3 * r, tolerance);
+}
+
+/* limits.euler_in_box: per row, the Euler triple of the rotation that lies in its box, or
+ * nearer to it (the first unless the second's excess is smaller by more than 1e-12) */
+void euler_in_box_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int axis_k,
+                       double sign, double gimbal, const double *lo, const double *hi,
+                       double *out) {
+    Order o = {axis_i, axis_j, axis_k, sign, gimbal};
+    for (int64_t r = 0; r < rows; r++) {
+        double first[3], second[3];
+        const double *l = lo + 3 * r, *h = hi + 3 * r;
+        euler(quats + 4 * r, o, first);
+        other_euler(first, second);
+        int better = box_excess(second, l, h) < box_excess(first, l, h) - 1e-12;
+        for (int n = 0; n < 3; n++) out[3 * r + n] = better ? second[n] : first[n];
+    }
+}
+
+/* Per row: whether the slerp halfway between the rotations of Euler triples first and last
+ * (their normalised sum, the shorter way) lies more than tolerance outside the box [lo, hi]:
+ * how far a viewer's slerp between two keys strays, where it strays most. */
+void halfway_outside_rows(const double *first, const double *last, int64_t rows, int axis_i,
+                          int axis_j, int axis_k, double sign, double gimbal,
+                          const double *lo, const double *hi, double tolerance,
+                          uint8_t *out) {
+    Order o = {axis_i, axis_j, axis_k, sign, gimbal};
+    for (int64_t r = 0; r < rows; r++) {
+        double q0[4], q1[4], total[4];
+        quaternion(first + 3 * r, o, q0);
+        quaternion(last + 3 * r, o, q1);
+        double dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3];
+        for (int n = 0; n < 4; n++) total[n] = q0[n] + (dot < 0 ? -q1[n] : q1[n]);
+        double norm = sqrt(total[0] * total[0] + total[1] * total[1] + total[2] * total[2]
+                           + total[3] * total[3]);
+        for (int n = 0; n < 4; n++) total[n] /= norm;
+        out[r] = outside_one(total, o, lo + 3 * r, hi + 3 * r, tolerance);
+    }
+}

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import (clamp_distance, euler_in_box, matrix_from_quaternion,
-                                   outside_box, quaternion_from_euler)
+from slcompile.body.limits import (clamp_distance, euler_in_box, halfway_outside,
+                                   matrix_from_quaternion, outside_box, quaternion_from_euler)
 from slcompile.body.skeleton import AXES, Skeleton
 from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
@@ -302,12 +302,12 @@ class PoseInterpolator:
             pair, moving = pairs[interval][entry], joint[entry]
             first = angles[order][pair, moving]
             steps = first + fraction[:, None] * (angles[order][pair + 1, moving] - first)
-            quats = quaternion_from_euler(steps, order)
             starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
-            strays = outside_box(_halfway(quats[starts], quats[starts + 1]), order,
-                                 lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
+            strays = halfway_outside(steps[starts], steps[starts + 1], order,
+                                     lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
             if near_lock:
+                quats = quaternion_from_euler(steps, order)
                 # the steps whose Euler way crosses the lock (the slerp between its ends then
                 # takes another way, which can leave the box far), and those whose slerp comes
                 # within LOCK_PASS of the lock (anywhere: one can dip nearer than either end),
@@ -388,14 +388,6 @@ def _sine_form(order: str) -> np.ndarray:
     entry = matrix_from_quaternion(np.concatenate([pairs, basis]))[:, last, first]
     single = entry[16:]
     return (entry[:16].reshape(4, 4) - single[:, None] - single[None]) / 2
-
-
-def _halfway(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """The slerp halfway from unit quaternions q0 to q1 (..., 4), the shorter way: their
-    normalised sum (a slerp at 1/2 is that exactly)."""
-    dot = np.sum(q0 * q1, axis=-1, keepdims=True)
-    total = q0 + np.where(dot < 0, -q1, q1)
-    return total / np.linalg.norm(total, axis=-1, keepdims=True)
 
 
 def _coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
