@@ -1,6 +1,7 @@
-"""The joint-limit clamp as it was written in numpy before it moved to C
+"""The joint limits' arithmetic as it was written in numpy before it moved to C
 (``slcompile/native/limits.c``): the reference that tests/test_native_limits.py holds the C
-kernel to.  ``clamp_rows`` is the former ``slcompile.body.limits._clamp_rows``, unchanged."""
+kernels to.  ``clamp_rows``, ``euler_from_quaternion``, ``euler_in_box``, ``outside_box`` and
+the helpers are the former ``slcompile.body.limits`` functions, unchanged."""
 
 from __future__ import annotations
 
@@ -8,16 +9,16 @@ import numpy as np
 
 from slcompile.body.limits import (
     _EVEN_ORDERS,
+    _GIMBAL,
     _LOCK_CLAMP,
     _NEAR_GIMBAL,
-    _other_euler,
-    _outside,
-    _wrap,
-    box_excess,
-    euler_from_quaternion,
+    matrix_from_quaternion,
     quaternion_from_euler,
     quaternion_multiply,
 )
+from slcompile.body.skeleton import AXES
+
+_TWO_PI = 2 * np.pi
 
 
 def clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
@@ -139,3 +140,94 @@ def halfway_outside(first, last, order, lo, hi, tolerance):
     total = q0 + np.where(dot < 0, -q1, q1)
     return outside_box(total / np.linalg.norm(total, axis=-1, keepdims=True), order, lo, hi,
                        tolerance)
+
+
+def _wrap(angles: np.ndarray) -> np.ndarray:
+    """Angles in (-pi, pi]."""
+    return np.pi - np.mod(np.pi - angles, 2 * np.pi)
+
+
+def _other_euler(angles: np.ndarray) -> np.ndarray:
+    """The second Euler triple of the same rotation: (a + pi, pi - b, c + pi)."""
+    a, b, c = angles[:, 0], angles[:, 1], angles[:, 2]
+    return np.stack([_wrap(a + np.pi), _wrap(np.pi - b), _wrap(c + np.pi)], axis=-1)
+
+
+def _outside(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per angle: is it outside [lo, hi], and its distance round the circle to lo and to hi."""
+    inside = (angles >= lo) & (angles <= hi)
+    return ~inside, _round_circle(lo - angles), _round_circle(angles - hi)
+
+
+def _round_circle(x: np.ndarray) -> np.ndarray:
+    """``np.mod(x, 2 pi)``: for the differences of two angles in [-pi, pi] (nearly all of
+    them, here) by one addition, which a float modulo costs ten times more than; element by
+    element, so that a row's result never depends on the other rows."""
+    out = np.where(x < 0, x + _TWO_PI, x)
+    far = np.abs(x) >= _TWO_PI
+    if far.any():
+        out[far] = np.mod(x[far], _TWO_PI)
+    return out
+
+
+def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Sum over the three angles of how far each lies outside its range (radians)."""
+    outside, to_lo, to_hi = _outside(angles, lo, hi)
+    return np.where(outside, np.minimum(to_lo, to_hi), 0.0).sum(axis=-1)
+
+
+def _axis_matrix(axis: int, angles: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angles), np.sin(angles)
+    m = np.zeros((len(angles), 3, 3))
+    j, k = (axis + 1) % 3, (axis + 2) % 3
+    m[:, axis, axis] = 1
+    m[:, j, j], m[:, j, k], m[:, k, j], m[:, k, k] = c, -s, s, c
+    return m
+
+
+def _row_of_axis_matrix(axis: int, angles: np.ndarray, row: int) -> np.ndarray:
+    """Row ``row`` (N, 3) of :func:`_axis_matrix` ``(axis, angles)``."""
+    out = np.zeros((len(angles), 3))
+    j, k = (axis + 1) % 3, (axis + 2) % 3
+    if row == axis:
+        out[:, axis] = 1.0
+    elif row == j:
+        out[:, j], out[:, k] = np.cos(angles), -np.sin(angles)
+    else:
+        out[:, j], out[:, k] = np.sin(angles), np.cos(angles)
+    return out
+
+
+def _times_axis_matrix(rows: np.ndarray, axis: int, angles: np.ndarray) -> np.ndarray:
+    """Row vectors (N, 3) times :func:`_axis_matrix` ``(axis, angles)``, multiplied out."""
+    c, s = np.cos(angles), np.sin(angles)
+    j, k = (axis + 1) % 3, (axis + 2) % 3
+    out = np.empty_like(rows)
+    out[:, axis] = rows[:, axis]
+    out[:, j] = rows[:, j] * c + rows[:, k] * s
+    out[:, k] = rows[:, k] * c - rows[:, j] * s
+    return out
+
+
+def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
+    """The numpy form of :func:`slcompile.body.limits.euler_from_quaternion` (see its
+    docstring)."""
+    i, j, k = (AXES.index(a) for a in order)
+    sign = 1.0 if order in _EVEN_ORDERS else -1.0
+    m = matrix_from_quaternion(quats)
+    cos_b = np.hypot(m[:, k, j], m[:, k, k])
+    b = np.arctan2(-sign * m[:, k, i], cos_b)
+    a = np.arctan2(sign * m[:, k, j], m[:, k, k])
+    # R3(c) = R @ R1(a).T @ R2(b).T, a pure rotation about the last axis up to rounding; of
+    # it only column i is needed: R @ u with u = R1(a).T @ (row i of R2(b))
+    row = _row_of_axis_matrix(j, b, i)
+    u = _times_axis_matrix(row, i, a)
+    c = np.arctan2(sign * np.einsum("nk,nk->n", m[:, j], u), np.einsum("nk,nk->n", m[:, i], u))
+    locked = cos_b < _GIMBAL
+    if locked.any():
+        # with c = 0, R = R2(b) @ R1(a), so R2(b).T @ R is a pure rotation about the first axis
+        rest = np.einsum("nji,njk->nik", _axis_matrix(j, b[locked]), m[locked])
+        a[locked] = np.arctan2(sign * rest[:, k, j], rest[:, j, j])
+        c[locked] = 0.0
+    return np.stack([a, b, c], axis=-1)

@@ -8,8 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference_limits
-from slcompile.body.limits import (_clamp_rows, euler_in_box, halfway_outside,
-                                   matrix_from_quaternion, outside_box, quaternion_from_euler)
+from slcompile.body.limits import (_clamp_rows, euler_from_quaternion, euler_in_box,
+                                   halfway_outside, matrix_from_quaternion, outside_box,
+                                   quaternion_from_euler)
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 TOLERANCE = np.radians(1e-6)
@@ -77,8 +78,14 @@ def test_the_c_clamp_of_one_rotation(quat, order, lo, hi):
 
 
 @pytest.mark.parametrize("order", ORDERS)
-def test_the_c_triples_in_the_box_and_the_box_checks_are_the_reference_to_rounding(order):
+def test_the_c_triples_and_the_box_checks_are_the_reference_to_rounding(order):
     quats, lo, hi = _rows(10 + ORDERS.index(order), order)
+    triples = euler_from_quaternion(quats, order)
+    want_triples = reference_limits.euler_from_quaternion(quats, order)
+    off = np.abs(triples - want_triples).max(axis=1) > 1e-9  # a and c at the lock: a tie
+    assert off.mean() < 0.01 and np.allclose(triples[:, 1], want_triples[:, 1], atol=1e-9)
+    np.testing.assert_allclose(matrix_from_quaternion(quaternion_from_euler(triples, order)),
+                               matrix_from_quaternion(quats), atol=1e-6)
     angles = euler_in_box(quats, order, lo, hi)
     want = reference_limits.euler_in_box(quats, order, lo, hi)
     # at the lock the first and last angle are a tie of splits: the rotation is the same

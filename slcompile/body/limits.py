@@ -5,7 +5,8 @@ Rotations are unit quaternions ``(w, x, y, z)`` (glTF stores ``(x, y, z, w)``: r
 boundary), local to the joint's parent, with the identity as the rest pose.  A limited joint's
 rotation is split into three angles about its parent-fixed axes in the joint's ``order`` (see
 ``lexicon/skeleton/limits.json``), each angle is clamped to its range and the rotation rebuilt.
-The clamp runs in C (:mod:`slcompile.native`), the rest in numpy; nothing here keeps state.
+The clamp, the Euler triples and the box checks run in C (:mod:`slcompile.native`), row by
+row; nothing here keeps state.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ _GIMBAL = 1e-9  # cos(middle angle) below which the first and last angle cannot 
 _NEAR_GIMBAL = 1e-6  # ... below which the split at the lock is tried too (see _clamp_rows)
 _LOCK_CLAMP = np.sin(np.radians(10.0))  # cos b below which a clamp may slide the split instead
 _EVEN_ORDERS = ("xyz", "yzx", "zxy")
-_TWO_PI = 2 * np.pi
 LIMIT_TOLERANCE_DEGREES = 1e-6
 """:func:`apply_limits`'s default tolerance."""
 LIMIT_THRESHOLDS = (_GIMBAL, _NEAR_GIMBAL, _LOCK_CLAMP)
@@ -146,8 +146,7 @@ def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) 
     """Euler angles (N, 3) in ``order`` of quaternions (N, 4), as the one of a rotation's two
     triples that lies in the box [lo, hi] (N, 3; radians) or nearer to it: a joint whose middle
     range reaches past 90 degrees (a shoulder raised above its height) has its pose there.
-    In C (``slcompile/native/limits.c``), as :func:`euler_from_quaternion` and
-    :func:`box_excess` work it out."""
+    In C (``slcompile/native/limits.c``)."""
     return native.euler_in_box_rows(quats, _kernel_order(order), lo, hi)
 
 
@@ -223,41 +222,6 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
                              LIMIT_THRESHOLDS)
 
 
-def _wrap(angles: np.ndarray) -> np.ndarray:
-    """Angles in (-pi, pi]."""
-    return np.pi - np.mod(np.pi - angles, 2 * np.pi)
-
-
-def _other_euler(angles: np.ndarray) -> np.ndarray:
-    """The second Euler triple of the same rotation: (a + pi, pi - b, c + pi)."""
-    a, b, c = angles[:, 0], angles[:, 1], angles[:, 2]
-    return np.stack([_wrap(a + np.pi), _wrap(np.pi - b), _wrap(c + np.pi)], axis=-1)
-
-
-def _outside(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per angle: is it outside [lo, hi], and its distance round the circle to lo and to hi."""
-    inside = (angles >= lo) & (angles <= hi)
-    return ~inside, _round_circle(lo - angles), _round_circle(angles - hi)
-
-
-def _round_circle(x: np.ndarray) -> np.ndarray:
-    """``np.mod(x, 2 pi)``: for the differences of two angles in [-pi, pi] (nearly all of
-    them, here) by one addition, which a float modulo costs ten times more than; element by
-    element, so that a row's result never depends on the other rows."""
-    out = np.where(x < 0, x + _TWO_PI, x)
-    far = np.abs(x) >= _TWO_PI
-    if far.any():
-        out[far] = np.mod(x[far], _TWO_PI)
-    return out
-
-
-def box_excess(angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Sum over the three angles of how far each lies outside its range (radians)."""
-    outside, to_lo, to_hi = _outside(angles, lo, hi)
-    return np.where(outside, np.minimum(to_lo, to_hi), 0.0).sum(axis=-1)
-
-
 # --- conversions (vectorised over the leading axis) -------------------------------------------
 
 def matrix_from_quaternion(quats: np.ndarray) -> np.ndarray:
@@ -273,39 +237,6 @@ def matrix_from_quaternion(quats: np.ndarray) -> np.ndarray:
     return m
 
 
-def _axis_matrix(axis: int, angles: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angles), np.sin(angles)
-    m = np.zeros((len(angles), 3, 3))
-    j, k = (axis + 1) % 3, (axis + 2) % 3
-    m[:, axis, axis] = 1
-    m[:, j, j], m[:, j, k], m[:, k, j], m[:, k, k] = c, -s, s, c
-    return m
-
-
-def _row_of_axis_matrix(axis: int, angles: np.ndarray, row: int) -> np.ndarray:
-    """Row ``row`` (N, 3) of :func:`_axis_matrix` ``(axis, angles)``."""
-    out = np.zeros((len(angles), 3))
-    j, k = (axis + 1) % 3, (axis + 2) % 3
-    if row == axis:
-        out[:, axis] = 1.0
-    elif row == j:
-        out[:, j], out[:, k] = np.cos(angles), -np.sin(angles)
-    else:
-        out[:, j], out[:, k] = np.sin(angles), np.cos(angles)
-    return out
-
-
-def _times_axis_matrix(rows: np.ndarray, axis: int, angles: np.ndarray) -> np.ndarray:
-    """Row vectors (N, 3) times :func:`_axis_matrix` ``(axis, angles)``, multiplied out."""
-    c, s = np.cos(angles), np.sin(angles)
-    j, k = (axis + 1) % 3, (axis + 2) % 3
-    out = np.empty_like(rows)
-    out[:, axis] = rows[:, axis]
-    out[:, j] = rows[:, j] * c + rows[:, k] * s
-    out[:, k] = rows[:, k] * c - rows[:, j] * s
-    return out
-
-
 def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
     """Angles (N, 3) in radians, listed in ``order``, with R = R3(c) @ R2(b) @ R1(a) about the
     parent-fixed axes ``order[0]``, ``order[1]``, ``order[2]``; the middle angle is in
@@ -313,25 +244,9 @@ def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
 
     Near the lock a and c each come from entries of size cos b, so each is off by about
     1e-16 / cos b; c is therefore taken from what is left of R once a and b are undone, which
-    makes the triple give R back to rounding error however near the lock it is."""
-    i, j, k = (AXES.index(a) for a in order)
-    sign = 1.0 if order in _EVEN_ORDERS else -1.0
-    m = matrix_from_quaternion(quats)
-    cos_b = np.hypot(m[:, k, j], m[:, k, k])
-    b = np.arctan2(-sign * m[:, k, i], cos_b)
-    a = np.arctan2(sign * m[:, k, j], m[:, k, k])
-    # R3(c) = R @ R1(a).T @ R2(b).T, a pure rotation about the last axis up to rounding; of
-    # it only column i is needed: R @ u with u = R1(a).T @ (row i of R2(b))
-    row = _row_of_axis_matrix(j, b, i)
-    u = _times_axis_matrix(row, i, a)
-    c = np.arctan2(sign * np.einsum("nk,nk->n", m[:, j], u), np.einsum("nk,nk->n", m[:, i], u))
-    locked = cos_b < _GIMBAL
-    if locked.any():
-        # with c = 0, R = R2(b) @ R1(a), so R2(b).T @ R is a pure rotation about the first axis
-        rest = np.einsum("nji,njk->nik", _axis_matrix(j, b[locked]), m[locked])
-        a[locked] = np.arctan2(sign * rest[:, k, j], rest[:, j, j])
-        c[locked] = 0.0
-    return np.stack([a, b, c], axis=-1)
+    makes the triple give R back to rounding error however near the lock it is.  In C
+    (``slcompile/native/limits.c``)."""
+    return native.euler_rows(quats, _kernel_order(order))
 
 
 def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:

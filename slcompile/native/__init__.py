@@ -61,7 +61,8 @@ def _load() -> ctypes.CDLL:
     library.euler_in_box_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64, _F64, _F64]
     library.halfway_outside_rows.argtypes = [_F64, _F64, ctypes.c_int64, *order, _F64, _F64,
                                              ctypes.c_double, _U8]
-    for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows"):
+    library.euler_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64]
+    for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows", "euler_rows"):
         getattr(library, name).restype = None
     _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
     library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
@@ -100,6 +101,16 @@ def _rows(*arrays: np.ndarray, width: tuple[int, ...]) -> list[np.ndarray]:
     rows = len(out[0])
     if any(a.shape != (rows, w) for a, w in zip(out, width)):
         raise ValueError(f"expected rows of widths {width}, got {[a.shape for a in out]}")
+    return out
+
+
+def euler_rows(quats: np.ndarray, order: tuple) -> np.ndarray:
+    """``limits.c``'s ``euler_rows``: the Euler triples (N, 3) of quaternions (N, 4) in the
+    ``order`` (its axes, the sign, the gimbal threshold); see
+    :func:`slcompile.body.limits.euler_from_quaternion`."""
+    (quats,) = _rows(quats, width=(4,))
+    out = np.empty((len(quats), 3))
+    _LIBRARY.euler_rows(quats, len(quats), *order, out)
     return out
 
 

@@ -315,3 +315,10 @@ void halfway_outside_rows(const double *first, const double *last, int64_t rows,
         out[r] = outside_one(total, o, lo + 3 * r, hi + 3 * r, tolerance);
     }
 }
+
+/* limits.euler_from_quaternion: per row, the Euler triple (a, b, c) of the order */
+void euler_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int axis_k,
+                double sign, double gimbal, double *out) {
+    Order o = {axis_i, axis_j, axis_k, sign, gimbal};
+    for (int64_t r = 0; r < rows; r++) euler(quats + 4 * r, o, out + 3 * r);
+}
