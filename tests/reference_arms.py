@@ -1,11 +1,12 @@
 """The arm solver's candidates as they were written in numpy before they moved to C
 (``slcompile/native/arms.c``): the reference that tests/test_native_arms.py holds the C kernel
 to.  ``arms`` and ``scored`` are the former ``slcompile.solve.arms._arms`` and ``_scored``,
-unchanged but for taking their geometry as a :class:`Geometry`."""
+unchanged but for taking their geometry as a :class:`Geometry`; ``chain_pose`` is the former
+``slcompile.solve.arms.chain_pose``."""
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Mapping, NamedTuple
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from slcompile.solve.arms import (
     TWISTS,
     UNREAD_COST,
 )
-from slcompile.solve.kinematics import cross, q_wxyz_from_matrix
+from slcompile.solve.kinematics import ancestors, cross, q_wxyz_from_matrix
 
 
 class Geometry(NamedTuple):
@@ -150,3 +151,35 @@ def _shoulder(target_frame: np.ndarray, p: np.ndarray) -> np.ndarray:
     n_s /= np.linalg.norm(n_s, axis=-1, keepdims=True)
     source = np.stack([p_hat, n_s, cross(p_hat, n_s)], axis=-1)
     return target_frame @ np.transpose(source, (0, 2, 1))
+
+
+def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray], rows: int
+               ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """World positions (N, 3) and orientations (N, 3, 3) of ``tip`` and its ancestors, for
+    per-row joint-local rotations (N, 4) (missing joints at rest).  Joints above the first
+    rotated one are at rest in every row: worked out once, given as read-only broadcasts."""
+    positions: dict[str, np.ndarray] = {}
+    orientations: dict[str, np.ndarray] = {}
+    at_rest: dict[str, np.ndarray] = {}  # joint -> its rest position (3,)
+    identity = np.broadcast_to(np.eye(3), (rows, 3, 3))
+    for name in ancestors(skeleton, [tip]):
+        joint = skeleton[name]
+        local = rotations.get(name)
+        local_m = None if local is None else matrix_from_quaternion(np.asarray(local, float))
+        if joint.parent is None or joint.parent in at_rest:
+            base = np.asarray(joint.center if joint.parent is None else skeleton.offset(name),
+                              float)
+            position = base if joint.parent is None else at_rest[joint.parent] + base
+            if local_m is None:
+                at_rest[name] = position
+                positions[name] = np.broadcast_to(position, (rows, 3))
+                orientations[name] = identity
+                continue
+            positions[name] = np.tile(position, (rows, 1))
+            orientations[name] = local_m
+            continue
+        parent_m = orientations[joint.parent]
+        positions[name] = positions[joint.parent] + parent_m @ np.asarray(
+            skeleton.offset(name), float)
+        orientations[name] = parent_m if local_m is None else parent_m @ local_m
+    return positions, orientations

@@ -8,7 +8,9 @@ import pytest
 
 import reference_arms
 from slcompile.body import load_skeleton
-from slcompile.solve.arms import SWIVELS, TWISTS, _arms, _geometry, _scored, hand_orientations
+from slcompile.solve.arms import (SWIVELS, TWISTS, _arms, _geometry, _scored, chain_pose,
+                                   hand_orientations)
+from slcompile.solve.kinematics import ancestors
 
 SKELETON = load_skeleton()
 
@@ -55,3 +57,26 @@ def test_the_c_candidates_are_the_reference_to_rounding(side, near):
     for key, value in fixed.items():
         assert np.allclose(value, arm[key].reshape(len(candidates), len(rows), *value.shape[1:])[
             rows % len(candidates), rows], rtol=0, atol=0), key
+
+
+@pytest.mark.parametrize("tip", ["r_wrist", "l_shoulder", "skullbase"])
+def test_the_c_chain_is_the_reference_to_rounding(tip):
+    rng = np.random.default_rng(7)
+    rows = 50
+    names = ancestors(SKELETON, [tip])
+    # some joints turned, each row its own way; the others (the root among them) at rest
+    rotations = {}
+    for name in names[1::2]:
+        quats = rng.normal(size=(rows, 4))
+        rotations[name] = quats / np.linalg.norm(quats, axis=1, keepdims=True)
+    positions, orientations = chain_pose(SKELETON, tip, rotations, rows)
+    want_positions, want_orientations = reference_arms.chain_pose(SKELETON, tip, rotations,
+                                                                  rows)
+    assert list(positions) == list(want_positions) == names
+    for name in names:
+        np.testing.assert_allclose(positions[name], want_positions[name], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(orientations[name], want_orientations[name], rtol=0,
+                                   atol=1e-12)
+    assert names[0] not in rotations  # the root at rest: its rest position in every row
+    np.testing.assert_array_equal(positions[names[0]],
+                                  np.tile(SKELETON[names[0]].center, (rows, 1)))

@@ -65,6 +65,9 @@ def _load() -> ctypes.CDLL:
     for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows", "euler_rows"):
         getattr(library, name).restype = None
     _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
+    library.chain_pose_rows.argtypes = [ctypes.c_int64, _I64, _F64, _U8, _F64, ctypes.c_int64,
+                                        _F64, _F64]
+    library.chain_pose_rows.restype = None
     library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
                                        _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
                                        _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
@@ -144,6 +147,28 @@ def halfway_outside_rows(first: np.ndarray, last: np.ndarray, order: tuple, lo: 
     _LIBRARY.halfway_outside_rows(first, last, len(first), *order, lo, hi, float(tolerance),
                                   out)
     return out.view(bool)
+
+
+def chain_pose_rows(parents: np.ndarray, offsets: np.ndarray, rotated: np.ndarray,
+                    local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``chain.c``'s ``chain_pose_rows``: world positions (J, N, 3) and orientations
+    (J, N, 3, 3) of a chain of J joints (root first; ``parents`` their parents' chain
+    indices, -1 for the root; ``offsets`` (J, 3) their rest offsets, the root's its position)
+    with the joint-local rotations ``local`` (J, N, 4) of the joints ``rotated`` (J,)."""
+    parents = np.ascontiguousarray(parents, dtype=np.int64)
+    offsets = np.ascontiguousarray(offsets, dtype=np.float64)
+    rotated = np.ascontiguousarray(rotated, dtype=np.uint8)
+    local = np.ascontiguousarray(local, dtype=np.float64)
+    joints, rows = local.shape[:2]
+    if (parents.shape != (joints,) or offsets.shape != (joints, 3)
+            or rotated.shape != (joints,) or local.shape != (joints, rows, 4)
+            or (parents >= np.arange(joints)).any()):
+        raise ValueError(f"chain_pose_rows: parents {parents.shape}, offsets {offsets.shape}, "
+                         f"local {local.shape}")
+    positions, orientations = np.empty((joints, rows, 3)), np.empty((joints, rows, 3, 3))
+    _LIBRARY.chain_pose_rows(joints, parents, offsets, rotated, local, rows, positions,
+                             orientations)
+    return positions, orientations
 
 
 def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.ndarray,

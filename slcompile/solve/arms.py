@@ -49,7 +49,6 @@ from slcompile.body.limits import (
     LIMIT_TOLERANCE_DEGREES,
     apply_limits,
     kernel_box,
-    matrix_from_quaternion,
     quaternion_multiply,
 )
 from slcompile.body.skeleton import Skeleton
@@ -132,33 +131,22 @@ def hand_orientations(skeleton: Skeleton, side: str, palm: np.ndarray, finger: n
 def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray], rows: int
                ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """World positions (N, 3) and orientations (N, 3, 3) of ``tip`` and its ancestors, for
-    per-row joint-local rotations (N, 4) (missing joints at rest).  Joints above the first
-    rotated one are at rest in every row: worked out once, given as read-only broadcasts."""
-    positions: dict[str, np.ndarray] = {}
-    orientations: dict[str, np.ndarray] = {}
-    at_rest: dict[str, np.ndarray] = {}  # joint -> its rest position (3,)
-    identity = np.broadcast_to(np.eye(3), (rows, 3, 3))
-    for name in ancestors(skeleton, [tip]):
-        joint = skeleton[name]
-        local = rotations.get(name)
-        local_m = None if local is None else matrix_from_quaternion(np.asarray(local, float))
-        if joint.parent is None or joint.parent in at_rest:
-            base = np.asarray(joint.center if joint.parent is None else skeleton.offset(name),
-                              float)
-            position = base if joint.parent is None else at_rest[joint.parent] + base
-            if local_m is None:
-                at_rest[name] = position
-                positions[name] = np.broadcast_to(position, (rows, 3))
-                orientations[name] = identity
-                continue
-            positions[name] = np.tile(position, (rows, 1))
-            orientations[name] = local_m
-            continue
-        parent_m = orientations[joint.parent]
-        positions[name] = positions[joint.parent] + parent_m @ np.asarray(
-            skeleton.offset(name), float)
-        orientations[name] = parent_m if local_m is None else parent_m @ local_m
-    return positions, orientations
+    per-row joint-local rotations (N, 4) (missing joints at rest), in one C pass
+    (``slcompile/native/chain.c``)."""
+    names = ancestors(skeleton, [tip])
+    index = {name: n for n, name in enumerate(names)}
+    joints = [skeleton[name] for name in names]
+    parents = [-1 if j.parent is None else index[j.parent] for j in joints]
+    offsets = [j.center if j.parent is None else skeleton.offset(j.name) for j in joints]
+    rotated = [name in rotations for name in names]
+    local = np.empty((len(names), rows, 4))
+    for n, name in enumerate(names):
+        if rotated[n]:
+            local[n] = rotations[name]
+    positions, orientations = native.chain_pose_rows(np.array(parents), np.array(offsets),
+                                                     np.array(rotated), local)
+    return ({name: positions[n] for n, name in enumerate(names)},
+            {name: orientations[n] for n, name in enumerate(names)})
 
 
 def _changed(before: np.ndarray, after: np.ndarray) -> np.ndarray:
