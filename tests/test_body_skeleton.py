@@ -203,6 +203,29 @@ def test_offset_is_the_translation_from_the_parent(skeleton):
         skeleton.offset("r_elbo")
 
 
+def test_derived_values_are_worked_out_once_per_key_and_not_pickled(data_copy):
+    import pickle
+
+    import slcompile.pipeline  # noqa: F401  (registers how read-only mappings pickle)
+    from slcompile.solve.arm import hand_axes
+
+    skeleton = read_skeleton(*data_copy)
+    calls = []
+    first = skeleton.derived("key", lambda: calls.append(1) or [1.0])
+    assert skeleton.derived("key", lambda: calls.append(1) or [2.0]) is first
+    assert skeleton.derived("other", lambda: calls.append(1) or [3.0]) == [3.0]
+    assert len(calls) == 2
+    finger, palm = hand_axes(skeleton, "right")
+    assert hand_axes(skeleton, "right")[0] is finger
+    with pytest.raises(ValueError):
+        finger[0] = 0.0  # shared, so read-only
+    again = pickle.loads(pickle.dumps(skeleton))
+    assert again == skeleton
+    assert again.derived("key", lambda: [4.0]) == [4.0]
+    # a skeleton read anew works its values out anew
+    assert read_skeleton(*data_copy).derived("key", lambda: [5.0]) == [5.0]
+
+
 def test_every_joint_cites_a_source(skeleton):
     assert all(j.source for j in skeleton)
     assert all("Table 4.6" in skeleton[n].source for n in TABLE_4_6)

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Iterator, Mapping, NamedTuple
+from typing import Any, Callable, Hashable, Iterator, Mapping, NamedTuple, TypeVar
 
 from slcompile.resources import data_file
 
@@ -25,6 +25,7 @@ KINDS = frozenset({"joint", "end_site"})
 ROOT = "HumanoidRoot"
 
 Vec3 = tuple[float, float, float]
+_Derived = TypeVar("_Derived")
 
 
 class SkeletonDataError(ValueError):
@@ -112,6 +113,7 @@ class Skeleton:
     _by_name: Mapping[str, Joint] = field(init=False, repr=False, compare=False)
     _children: Mapping[str, tuple[str, ...]] = field(init=False, repr=False, compare=False)
     _names: tuple[str, ...] = field(init=False, repr=False, compare=False)
+    _derived: dict[Hashable, Any] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         children: dict[str, list[str]] = {j.name: [] for j in self.joints}
@@ -122,6 +124,15 @@ class Skeleton:
         object.__setattr__(self, "_children",
                            MappingProxyType({k: tuple(v) for k, v in children.items()}))
         object.__setattr__(self, "_names", tuple(j.name for j in self.joints))
+        object.__setattr__(self, "_derived", {})
+
+    def __getstate__(self) -> dict[str, Any]:
+        # what derived() worked out is not sent (kernel constants need not pickle)
+        return {k: v for k, v in self.__dict__.items() if k != "_derived"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        object.__setattr__(self, "_derived", {})
 
     def __len__(self) -> int:
         return len(self.joints)
@@ -158,6 +169,17 @@ class Skeleton:
             return joint.center
         parent = self[joint.parent].center
         return tuple(c - p for c, p in zip(joint.center, parent))  # type: ignore[return-value]
+
+    def derived(self, key: Hashable, make: Callable[[], _Derived]) -> _Derived:
+        """``make()``, worked out once per ``key`` for this skeleton: for values that depend on
+        the skeleton alone (an arm's rest vectors, a chain's offsets), which the solver asks for
+        in every call.  The skeleton never changes, so neither do they; ``make`` must return
+        values nobody changes (numpy arrays read-only)."""
+        try:
+            return self._derived[key]
+        except KeyError:
+            value = self._derived[key] = make()
+            return value
 
     def limits_of(self, name: str) -> JointLimits | None:
         """The joint's limits, or None when it is free; KeyError for an unknown joint."""

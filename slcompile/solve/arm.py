@@ -134,14 +134,22 @@ def _unit(v: ArrayLike, what: str) -> np.ndarray:
 
 
 def hand_axes(skeleton: Skeleton, side: str) -> tuple[np.ndarray, np.ndarray]:
-    """The hand's finger direction and palm normal in the rest pose (world = wrist-local)."""
+    """The hand's finger direction and palm normal in the rest pose (world = wrist-local;
+    read-only arrays, worked out once per skeleton and side)."""
+    return skeleton.derived(("hand_axes", side), lambda: _hand_axes(skeleton, side))
+
+
+def _hand_axes(skeleton: Skeleton, side: str) -> tuple[np.ndarray, np.ndarray]:
     p = _side_prefix(side)
     center = lambda name: np.array(skeleton[p + name].center, dtype=float)  # noqa: E731
     finger = _unit(center("middle1") - center("wrist"), "finger axis")
     across = center("index1") - center("pinky1")
     palm = np.cross(across, finger) * (1.0 if side == "right" else -1.0)
     palm -= np.dot(palm, finger) * finger
-    return finger, _unit(palm, "palm axis")
+    palm = _unit(palm, "palm axis")
+    finger.setflags(write=False)
+    palm.setflags(write=False)
+    return finger, palm
 
 
 def _frame(first: np.ndarray, second: np.ndarray) -> np.ndarray:

@@ -133,20 +133,30 @@ def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray]
     """World positions (N, 3) and orientations (N, 3, 3) of ``tip`` and its ancestors, for
     per-row joint-local rotations (N, 4) (missing joints at rest), in one C pass
     (``slcompile/native/chain.c``)."""
-    names = ancestors(skeleton, [tip])
-    index = {name: n for n, name in enumerate(names)}
-    joints = [skeleton[name] for name in names]
-    parents = [-1 if j.parent is None else index[j.parent] for j in joints]
-    offsets = [j.center if j.parent is None else skeleton.offset(j.name) for j in joints]
-    rotated = [name in rotations for name in names]
+    names, parents, offsets = skeleton.derived(("chain", tip), lambda: _chain(skeleton, tip))
+    rotated = np.array([name in rotations for name in names])
     local = np.empty((len(names), rows, 4))
     for n, name in enumerate(names):
         if rotated[n]:
             local[n] = rotations[name]
-    positions, orientations = native.chain_pose_rows(np.array(parents), np.array(offsets),
-                                                     np.array(rotated), local)
+    positions, orientations = native.chain_pose_rows(parents, offsets, rotated, local)
     return ({name: positions[n] for n, name in enumerate(names)},
             {name: orientations[n] for n, name in enumerate(names)})
+
+
+def _chain(skeleton: Skeleton, tip: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """The joints from the root to ``tip``, their parents' indices among them (-1 for the
+    root) and their rest offsets (the root's: its position), as ``chain_pose_rows`` takes them
+    (read-only)."""
+    names = ancestors(skeleton, [tip])
+    index = {name: n for n, name in enumerate(names)}
+    joints = [skeleton[name] for name in names]
+    parents = np.array([-1 if j.parent is None else index[j.parent] for j in joints], np.int64)
+    offsets = np.array([j.center if j.parent is None else skeleton.offset(j.name)
+                        for j in joints], float)
+    parents.setflags(write=False)
+    offsets.setflags(write=False)
+    return tuple(names), parents, offsets
 
 
 def _changed(before: np.ndarray, after: np.ndarray) -> np.ndarray:
@@ -312,10 +322,9 @@ def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndar
     prefix = _side_prefix(side)
     rows = len(targets)
     base = {k: np.asarray(v, float) for k, v in (base or {}).items()}
-    ac, shoulder, elbow, wrist = (prefix + n for n in ARM_JOINTS)
-    rest = {n: np.asarray(skeleton[n].center, float) for n in (shoulder, elbow, wrist)}
-    a0, f0 = rest[elbow] - rest[shoulder], rest[wrist] - rest[elbow]
-    reach = float(np.linalg.norm(a0) + np.linalg.norm(f0))
+    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
+    reach, constants = skeleton.derived(("arms", side), lambda: _arm_at_rest(skeleton, side))
+    out = -1.0 if side == "right" else 1.0
 
     base.update(_clavicle_help(skeleton, prefix, targets, base, rows, reach))
     positions, orientations = chain_pose(skeleton, shoulder, base, rows)
@@ -323,7 +332,6 @@ def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndar
     parent_t = np.transpose(parent, (0, 2, 1))
     local = np.einsum("nij,nj->ni", parent_t, targets - positions[shoulder])
     distance = np.linalg.norm(local, axis=-1)
-    out = -1.0 if side == "right" else 1.0
     pole = np.einsum("nij,j->ni", parent_t, np.array([out * POLE[0], POLE[1], POLE[2]]))
     t_hat = np.where(distance[:, None] > 1e-9, local / np.maximum(distance, 1e-12)[:, None],
                      pole / np.linalg.norm(pole, axis=-1, keepdims=True))
@@ -338,8 +346,18 @@ def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndar
     geometry = _Geometry(
         rows=(distance, t_hat, q, side_q, parent_t @ hands),
         near=None if pronation is None else np.asarray(pronation, float),
-        constants=_constants(skeleton, side, a0, f0, -out))
+        constants=constants)
     return geometry, base
+
+
+def _arm_at_rest(skeleton: Skeleton, side: str) -> tuple[float, native.ArmConstants]:
+    """The arm's reach at rest (shoulder to elbow to wrist) and its :func:`_constants`."""
+    prefix = _side_prefix(side)
+    shoulder, elbow, wrist = (prefix + n for n in ARM_JOINTS[1:])
+    rest = {n: np.asarray(skeleton[n].center, float) for n in (shoulder, elbow, wrist)}
+    a0, f0 = rest[elbow] - rest[shoulder], rest[wrist] - rest[elbow]
+    reach = float(np.linalg.norm(a0) + np.linalg.norm(f0))
+    return reach, _constants(skeleton, side, a0, f0, 1.0 if side == "right" else -1.0)
 
 
 

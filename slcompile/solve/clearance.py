@@ -21,7 +21,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from slcompile.body.limits import euler_in_box, matrix_from_quaternion, quaternion_from_euler
+from slcompile import native
+from slcompile.body.limits import euler_in_box, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
 from slcompile.solve.body import TORSO_DEPTH_M, TORSO_SEMI_AXES_M, ellipse_exit
@@ -147,20 +148,14 @@ class TorsoClearance:
         return self._hand_shape(arm, keys[first])[back]
 
     def _hand_shape(self, arm: _Arm, keys: np.ndarray) -> np.ndarray:
-        """:meth:`_hand_points` of each of ``keys`` (forward kinematics below the wrist)."""
+        """:meth:`_hand_points` of each of ``keys`` (forward kinematics below the wrist, in one
+        C pass: ``slcompile/native/chain.c``)."""
         count = len(keys)
-        position = np.zeros((count, len(arm.hand_parents), 3))
-        frame = np.empty((count, len(arm.hand_parents), 3, 3))
-        identity = np.broadcast_to(np.eye(3), (count, 3, 3))
-        keyed = arm.hand_columns >= 0  # every keyed joint's rotation matrix in one call
-        turns = np.empty((count, len(arm.hand_parents), 3, 3))
-        turns[:, keyed] = matrix_from_quaternion(
-            keys[:, arm.hand_columns[keyed]].reshape(-1, 4)).reshape(count, -1, 3, 3)
-        for row, (parent, column) in enumerate(zip(arm.hand_parents, arm.hand_columns)):
-            above = identity if parent < 0 else frame[:, parent]
-            origin = 0.0 if parent < 0 else position[:, parent]
-            position[:, row] = origin + above @ arm.hand_offsets[row]
-            frame[:, row] = above if column < 0 else above @ turns[:, row]
+        keyed = arm.hand_columns >= 0
+        local = np.empty((len(arm.hand_parents), count, 4))
+        local[keyed] = keys[:, arm.hand_columns[keyed]].transpose(1, 0, 2)
+        position, _ = native.chain_pose_rows(arm.hand_parents, arm.hand_offsets, keyed, local)
+        position = position.transpose(1, 0, 2)
         palm = position[:, arm.middle] / 2 if arm.middle >= 0 else np.zeros((count, 3))
         return np.concatenate([np.zeros((count, 1, 3)), position, palm[:, None]], axis=1)
 
@@ -222,15 +217,15 @@ class TorsoClearance:
     def _wrist_frames(self, arm: _Arm, rotations: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Wrist positions (N, 3) and hand orientations (N, 3, 3) of arm rotations (N, 4, 4)
-        (the spine at rest)."""
-        position = np.tile(arm.start, (len(rotations), 1))
-        frame = np.broadcast_to(np.eye(3), (len(rotations), 3, 3))
-        turns = matrix_from_quaternion(rotations.reshape(-1, 4)).reshape(-1, len(ARM_JOINTS),
-                                                                          3, 3)
-        for j in range(len(ARM_JOINTS)):
-            position = position + frame @ arm.offsets[j]
-            frame = frame @ turns[:, j]
-        return position, frame
+        (the spine at rest), in one C pass (``slcompile/native/chain.c``): the chain is the
+        arm's root at rest, then its joints."""
+        joints = len(ARM_JOINTS)
+        local = np.empty((joints + 1, len(rotations), 4))
+        local[1:] = rotations.transpose(1, 0, 2)
+        positions, frames = native.chain_pose_rows(
+            np.arange(-1, joints), np.concatenate([arm.start[None], arm.offsets]),
+            np.arange(joints + 1) > 0, local)
+        return positions[-1], frames[-1]
 
     def wrists(self, keys: np.ndarray) -> np.ndarray:
         """Wrist positions (K, sides, 3) of poses (K, J, 4), the sides in ``SIDES`` order."""
