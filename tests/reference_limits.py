@@ -1,7 +1,8 @@
 """The joint limits' arithmetic as it was written in numpy before it moved to C
 (``slcompile/native/limits.c``): the reference that tests/test_native_limits.py holds the C
-kernels to.  ``clamp_rows``, ``euler_from_quaternion``, ``euler_in_box``, ``outside_box`` and
-the helpers are the former ``slcompile.body.limits`` functions, unchanged."""
+kernels to.  ``clamp_rows``, ``euler_from_quaternion``, ``quaternion_from_euler``,
+``euler_in_box``, ``outside_box`` and the helpers are the former ``slcompile.body.limits``
+functions, unchanged."""
 
 from __future__ import annotations
 
@@ -13,7 +14,6 @@ from slcompile.body.limits import (
     _LOCK_CLAMP,
     _NEAR_GIMBAL,
     matrix_from_quaternion,
-    quaternion_from_euler,
     quaternion_multiply,
 )
 from slcompile.body.skeleton import AXES
@@ -231,3 +231,22 @@ def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
         a[locked] = np.arctan2(sign * rest[:, k, j], rest[:, j, j])
         c[locked] = 0.0
     return np.stack([a, b, c], axis=-1)
+
+
+def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:
+    """The numpy form of :func:`slcompile.body.limits.quaternion_from_euler` (see its
+    docstring)."""
+    i, j, k = (AXES.index(a) for a in order)
+    if len({i, j, k}) != 3:
+        raise ValueError(f"order {order!r}: three different axes (Tait-Bryan) are needed")
+    s = 1.0 if order in _EVEN_ORDERS else -1.0
+    half = np.asarray(angles, float) / 2
+    cos, sin = np.cos(half), np.sin(half)
+    ca, cb, cc = cos[:, 0], cos[:, 1], cos[:, 2]
+    sa, sb, sc = sin[:, 0], sin[:, 1], sin[:, 2]
+    result = np.empty((len(half), 4))
+    result[:, 0] = cc * cb * ca + s * sc * sb * sa
+    result[:, 1 + i] = cc * cb * sa - s * sc * sb * ca
+    result[:, 1 + j] = cc * sb * ca + s * sc * cb * sa
+    result[:, 1 + k] = sc * cb * ca - s * cc * sb * sa
+    return result

@@ -104,3 +104,17 @@ def test_the_c_triples_and_the_box_checks_are_the_reference_to_rounding(order):
     want_strays = reference_limits.halfway_outside(first, last, order, lo[1:], hi[1:],
                                                    np.radians(0.25))
     assert 0.05 < strays.mean() and (strays != want_strays).mean() < 1e-3
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_the_c_quaternions_of_triples_are_the_reference_to_rounding(order):
+    rng = np.random.default_rng(30 + ORDERS.index(order))
+    angles = rng.uniform(-2 * np.pi, 2 * np.pi, (5000, 3))
+    angles[::9, 1] = np.copysign(np.pi / 2, angles[::9, 1])  # at the lock
+    quats = quaternion_from_euler(angles, order)
+    np.testing.assert_allclose(quats, reference_limits.quaternion_from_euler(angles, order),
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(quats, axis=1), 1.0, rtol=0, atol=1e-15)
+    assert quaternion_from_euler(np.zeros((0, 3)), order).shape == (0, 4)
+    with pytest.raises(ValueError, match="Tait-Bryan"):
+        quaternion_from_euler(angles, "xyx")

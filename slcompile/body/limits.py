@@ -11,6 +11,7 @@ row; nothing here keeps state.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -168,9 +169,12 @@ def halfway_outside(first: np.ndarray, last: np.ndarray, order: str, lo: np.ndar
     return native.halfway_outside_rows(first, last, _kernel_order(order), lo, hi, tolerance)
 
 
+@functools.cache
 def _kernel_order(order: str) -> tuple[int, int, int, float, float]:
     """An Euler order as the C kernels take it: its axes, its sign, the gimbal threshold."""
     i, j, k = (AXES.index(a) for a in order)
+    if len({i, j, k}) != 3:
+        raise ValueError(f"order {order!r}: three different axes (Tait-Bryan) are needed")
     return i, j, k, 1.0 if order in _EVEN_ORDERS else -1.0, _GIMBAL
 
 
@@ -252,21 +256,9 @@ def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
 def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:
     """Unit quaternions (N, 4) (w, x, y, z) of angles (N, 3) as :func:`euler_from_quaternion`
     returns them: q = q3(c) q2(b) q1(a) about the axes i, j, k of ``order``, multiplied out
-    (with e_i x e_j = s e_k, s = 1 for the even orders, -1 for the odd ones)."""
-    i, j, k = (AXES.index(a) for a in order)
-    if len({i, j, k}) != 3:
-        raise ValueError(f"order {order!r}: three different axes (Tait-Bryan) are needed")
-    s = 1.0 if order in _EVEN_ORDERS else -1.0
-    half = np.asarray(angles, float) / 2
-    cos, sin = np.cos(half), np.sin(half)
-    ca, cb, cc = cos[:, 0], cos[:, 1], cos[:, 2]
-    sa, sb, sc = sin[:, 0], sin[:, 1], sin[:, 2]
-    result = np.empty((len(half), 4))
-    result[:, 0] = cc * cb * ca + s * sc * sb * sa
-    result[:, 1 + i] = cc * cb * sa - s * sc * sb * ca
-    result[:, 1 + j] = cc * sb * ca + s * sc * cb * sa
-    result[:, 1 + k] = sc * cb * ca - s * cc * sb * sa
-    return result
+    (with e_i x e_j = s e_k, s = 1 for the even orders, -1 for the odd ones).  In C
+    (``slcompile/native/limits.c``)."""
+    return native.quaternion_rows(angles, _kernel_order(order))
 
 
 def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -62,7 +62,9 @@ def _load() -> ctypes.CDLL:
     library.halfway_outside_rows.argtypes = [_F64, _F64, ctypes.c_int64, *order, _F64, _F64,
                                              ctypes.c_double, _U8]
     library.euler_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64]
-    for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows", "euler_rows"):
+    library.quaternion_rows.argtypes = [_F64, ctypes.c_int64, *order, _F64]
+    for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows", "euler_rows",
+                 "quaternion_rows"):
         getattr(library, name).restype = None
     _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
     library.chain_pose_rows.argtypes = [ctypes.c_int64, _I64, _F64, _U8, _F64, ctypes.c_int64,
@@ -114,6 +116,15 @@ def euler_rows(quats: np.ndarray, order: tuple) -> np.ndarray:
     (quats,) = _rows(quats, width=(4,))
     out = np.empty((len(quats), 3))
     _LIBRARY.euler_rows(quats, len(quats), *order, out)
+    return out
+
+
+def quaternion_rows(angles: np.ndarray, order: tuple) -> np.ndarray:
+    """``limits.c``'s ``quaternion_rows``: the unit quaternions (N, 4) of Euler triples (N, 3)
+    in the ``order``; see :func:`slcompile.body.limits.quaternion_from_euler`."""
+    (angles,) = _rows(angles, width=(3,))
+    out = np.empty((len(angles), 4))
+    _LIBRARY.quaternion_rows(angles, len(angles), *order, out)
     return out
 
 

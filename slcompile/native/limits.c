@@ -322,3 +322,10 @@ void euler_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
     Order o = {axis_i, axis_j, axis_k, sign, gimbal};
     for (int64_t r = 0; r < rows; r++) euler(quats + 4 * r, o, out + 3 * r);
 }
+
+/* limits.quaternion_from_euler: per row, the unit quaternion of the Euler triple */
+void quaternion_rows(const double *angles, int64_t rows, int axis_i, int axis_j, int axis_k,
+                     double sign, double gimbal, double *out) {
+    Order o = {axis_i, axis_j, axis_k, sign, gimbal};
+    for (int64_t r = 0; r < rows; r++) quaternion(angles + 3 * r, o, out + 4 * r);
+}
