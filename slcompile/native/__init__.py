@@ -73,7 +73,7 @@ def _load() -> ctypes.CDLL:
     library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
                                        _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
                                        _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
-                                       _F64, _F64, _F64, _F64, _F64]
+                                       _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8]
     library.arm_candidates.restype = None
     return library
 
@@ -211,5 +211,7 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
         to_hand, None if near_array is None else near_array.ctypes.data, swivels, len(swivels),
         np.ascontiguousarray(twists, dtype=np.float64), int(score), out["psi"], out["theta"],
         out["q_sh"], out["q_wr"], scored.get("limited_sh", spare),
-        scored.get("limited_wr", spare), scored.get("score", spare))
+        scored.get("limited_wr", spare), scored.get("score", spare),
+        np.empty((len(distance), 5)), np.empty((len(distance), 3)),
+        np.zeros(len(distance), np.uint8))
     return {**out, **scored}

@@ -48,9 +48,15 @@ static void matmul(const double a[3][3], const double b[3][3], double out[3][3])
             out[i][k] = a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k];
 }
 
+/* An arm's flexion theta with its cosine and sine, and the cosine and sine of the pronation
+ * psi it was found for (worked out once, used again by the forearm turn and the wrist). */
+typedef struct {
+    double theta, cos_theta, sin_theta, cos_psi, sin_psi;
+} Bend;
+
 /* flexion theta in [lo, hi] making |a0 + Rx(theta) Ry(psi) f0| nearest d, and that
  * shoulder->wrist vector p in the upper arm's rest frame */
-static double flexion(const ArmConstants *k, double d, double psi, double *p) {
+static Bend flexion(const ArmConstants *k, double d, double psi, double *p) {
     const double *a0 = k->a0, *f0 = k->f0;
     double c = cos(psi), s = sin(psi);
     double v[3] = {c * f0[0] + s * f0[2], f0[1], -s * f0[0] + c * f0[2]};
@@ -69,7 +75,8 @@ static double flexion(const ArmConstants *k, double d, double psi, double *p) {
     p[0] = a0[0] + v[0];
     p[1] = a0[1] + (ct * v[1] - st * v[2]);
     p[2] = a0[2] + (st * v[1] + ct * v[2]);
-    return theta;
+    Bend bend = {theta, ct, st, c, s};
+    return bend;
 }
 
 /* the shoulder rotation taking p (upper-arm frame) and the elbow's bending plane onto the
@@ -89,12 +96,12 @@ static void shoulder(const double frame[3][3], const double *p, double out[3][3]
 }
 
 /* the forearm turn that carries the hand's twist (the wrist's twist axis is locked) */
-static double turned(const ArmConstants *k, double theta, const double r_sh[3][3],
+static double turned(const ArmConstants *k, Bend bend, const double r_sh[3][3],
                      const double *hand_z, double branch, double near) {
     double m[3];
     for (int i = 0; i < 3; i++)
         m[i] = r_sh[0][i] * hand_z[0] + r_sh[1][i] * hand_z[1] + r_sh[2][i] * hand_z[2];
-    double raw = sl_wrap(atan2(m[0], cos(theta) * m[2] - sin(theta) * m[1]) + branch);
+    double raw = sl_wrap(atan2(m[0], bend.cos_theta * m[2] - bend.sin_theta * m[1]) + branch);
     if (!isnan(near)) raw = near + sl_wrap(raw - near);
     return clip(raw, k->pronation[0], k->pronation[1]);
 }
@@ -161,21 +168,29 @@ static double axes_error(const ArmConstants *k, const double wanted[3][3], const
  * near[row] the pronation to stay near, NaN for none; near itself NULL for none) with the
  * candidate candidates[n] (swivels[c % swivel_count], twists[c / swivel_count]): its pronation
  * psi, flexion theta, shoulder and wrist rotations q_sh, q_wr (w, x, y, z).  With score set,
- * also those through the limits and the candidate's score. */
+ * also those through the limits and the candidate's score.  first_bend (rows) and first_p
+ * (rows, 3) are scratch, with first_done (rows) zero on entry: a row's flexion at no
+ * pronation, the same for all its candidates, is worked out once. */
 void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                     const int64_t *candidates, const double *distance, const double *t_hat,
                     const double *q_side, const double *across, const double *to_hand,
                     const double *near, const double *swivels, int64_t swivel_count,
                     const double *twists, int score, double *psi_out, double *theta_out,
                     double *q_sh, double *q_wr, double *limited_sh, double *limited_wr,
-                    double *score_out) {
+                    double *score_out, double *first_bend, double *first_p,
+                    uint8_t *first_done) {
+    double cos_swivel[swivel_count], sin_swivel[swivel_count];  /* the elbow's turn */
+    for (int64_t c = 0; c < swivel_count; c++) {
+        cos_swivel[c] = cos(k->sense * swivels[c]);
+        sin_swivel[c] = sin(k->sense * swivels[c]);
+    }
     for (int64_t n = 0; n < pairs; n++) {
         int64_t row = rows[n], c = candidates[n];
         double turn = swivels[c % swivel_count], branch = twists[c / swivel_count];
-        double angle = k->sense * turn;
+        double cos_angle = cos_swivel[c % swivel_count], sin_angle = sin_swivel[c % swivel_count];
         const double *t = t_hat + 3 * row, *qs = q_side + 3 * row, *sq = across + 3 * row;
         double elbow[3], middle[3], frame[3][3], hand[3][3], hand_z[3];
-        for (int i = 0; i < 3; i++) elbow[i] = cos(angle) * qs[i] + sin(angle) * sq[i];
+        for (int i = 0; i < 3; i++) elbow[i] = cos_angle * qs[i] + sin_angle * sq[i];
         cross3(elbow, t, middle);
         for (int i = 0; i < 3; i++) {
             frame[i][0] = t[i];
@@ -188,19 +203,32 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
         double p[3], r_sh[3][3];
         /* two rounds of fixed-point iteration from no pronation, then the arm once more for
          * the pronation found (where it did not change, it is that arm) */
-        double theta = flexion(k, d, 0.0, p);
+        Bend bend;
+        double *bend_at = first_bend + 5 * row, *p_at = first_p + 3 * row;
+        if (first_done[row]) {
+            bend = (Bend){bend_at[0], bend_at[1], bend_at[2], bend_at[3], bend_at[4]};
+            for (int i = 0; i < 3; i++) p[i] = p_at[i];
+        } else {
+            bend = flexion(k, d, 0.0, p);
+            bend_at[0] = bend.theta, bend_at[1] = bend.cos_theta, bend_at[2] = bend.sin_theta;
+            bend_at[3] = bend.cos_psi, bend_at[4] = bend.sin_psi;
+            for (int i = 0; i < 3; i++) p_at[i] = p[i];
+            first_done[row] = 1;
+        }
         shoulder(frame, p, r_sh);
-        double psi = turned(k, theta, r_sh, hand_z, branch, stay);
-        theta = flexion(k, d, psi, p);
+        double psi = turned(k, bend, r_sh, hand_z, branch, stay);
+        bend = flexion(k, d, psi, p);
         shoulder(frame, p, r_sh);
         double used = psi;
-        psi = turned(k, theta, r_sh, hand_z, branch, stay);
+        psi = turned(k, bend, r_sh, hand_z, branch, stay);
         if (psi != used) {
-            theta = flexion(k, d, psi, p);
+            bend = flexion(k, d, psi, p);
             shoulder(frame, p, r_sh);
         }
-        /* the wrist: Ry(-psi) Rx(-theta) R_shoulder^T to_hand */
-        double cp = cos(-psi), sp = sin(-psi), ct = cos(-theta), st = sin(-theta);
+        /* the wrist: Ry(-psi) Rx(-theta) R_shoulder^T to_hand (cos and sin being even and
+         * odd, those of -psi and -theta from the ones of the bend) */
+        double theta = bend.theta;
+        double cp = bend.cos_psi, sp = -bend.sin_psi, ct = bend.cos_theta, st = -bend.sin_theta;
         double ry[3][3] = {{cp, 0.0, sp}, {0.0, 1.0, 0.0}, {-sp, 0.0, cp}};
         double rx[3][3] = {{1.0, 0.0, 0.0}, {0.0, ct, -st}, {0.0, st, ct}};
         double r_sh_t[3][3], step[3][3], step2[3][3], r_wrist[3][3];

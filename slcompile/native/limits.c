@@ -21,7 +21,7 @@ typedef struct {
 } Order;
 
 double sl_np_mod(double a, double b) {  /* numpy's float remainder: the sign of b */
-    double mod = fmod(a, b);
+    double mod = fabs(a) < fabs(b) ? a : fmod(a, b);  /* what fmod gives, without its cost */
     if (mod != 0.0) {
         if ((b < 0) != (mod < 0)) mod += b;
     } else {
@@ -106,8 +106,9 @@ void sl_matrix(const double *q, double m[3][3]) {
 }
 
 /* Angles (a, b, c) in the order's axes with R = R3(c) R2(b) R1(a), b in [-pi/2, pi/2] (c
- * from what is left of R once a and b are undone: exact to rounding near the lock too). */
-static void euler(const double *q, Order o, double *out) {
+ * from what is left of R once a and b are undone: exact to rounding near the lock too);
+ * returns cos(b). */
+static double euler(const double *q, Order o, double *out) {
     int i = o.i, j = o.j, k = o.k;
     double m[3][3];
     sl_matrix(q, m);
@@ -146,6 +147,7 @@ static void euler(const double *q, Order o, double *out) {
     out[0] = a;
     out[1] = b;
     out[2] = c;
+    return cb;
 }
 
 static void quaternion(const double *angles, Order o, double *q) {
@@ -205,10 +207,14 @@ void clamp_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
         double norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
         double unit[4] = {q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm};
         double first[3], second[3];
-        euler(unit, o, first);
-        other_euler(first, second);
-        double cos_b = cos(first[1]);
+        double cos_b = euler(unit, o, first);
         double excess_first = box_excess(first, lo, hi);
+        for (int n = 0; n < 4; n++) out[n] = q[n];
+        moved[r] = 0.0;
+        outside[r] = 0;
+        /* inside with the first triple, away from the lock: the second cannot change that */
+        if (cos_b >= near_gimbal && excess_first <= tolerance) continue;
+        other_euler(first, second);
         double excess_second = box_excess(second, lo, hi);
         double excess = np_min(excess_first, excess_second);
         if (cos_b < near_gimbal) {
@@ -228,8 +234,6 @@ void clamp_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
             excess_first = box_excess(first, lo, hi);
             excess_second = box_excess(second, lo, hi);
         }
-        for (int n = 0; n < 4; n++) out[n] = q[n];
-        moved[r] = 0.0;
         outside[r] = excess > tolerance;
         if (!outside[r]) continue;
         /* clamp the triple needing the smaller correction */
