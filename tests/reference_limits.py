@@ -132,10 +132,9 @@ def outside_box(quats, order, lo, hi, tolerance):
     return outside
 
 
-def halfway_outside(first, last, order, lo, hi, tolerance):
-    """The halfway check as ``slcompile.solve.interpolate`` wrote it in numpy: the triples'
-    quaternions, their normalised sum the shorter way, :func:`outside_box` of it."""
-    q0, q1 = quaternion_from_euler(first, order), quaternion_from_euler(last, order)
+def halfway_outside(q0, q1, order, lo, hi, tolerance):
+    """The halfway check as ``slcompile.solve.interpolate`` wrote it in numpy: the
+    quaternions' normalised sum the shorter way, :func:`outside_box` of it."""
     dot = np.sum(q0 * q1, axis=-1, keepdims=True)
     total = q0 + np.where(dot < 0, -q1, q1)
     return outside_box(total / np.linalg.norm(total, axis=-1, keepdims=True), order, lo, hi,

@@ -99,7 +99,7 @@ def test_the_c_triples_and_the_box_checks_are_the_reference_to_rounding(order):
         assert 0.2 < found.mean() < 0.9
         assert (found != reference_limits.outside_box(quats, order, lo, hi, tolerance)
                 ).mean() < 1e-3
-    first, last = angles[:-1], angles[1:]
+    first, last = (quaternion_from_euler(a, order) for a in (angles[:-1], angles[1:]))
     strays = halfway_outside(first, last, order, lo[1:], hi[1:], np.radians(0.25))
     want_strays = reference_limits.halfway_outside(first, last, order, lo[1:], hi[1:],
                                                    np.radians(0.25))

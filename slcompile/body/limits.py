@@ -162,10 +162,10 @@ def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
 
 def halfway_outside(first: np.ndarray, last: np.ndarray, order: str, lo: np.ndarray,
                     hi: np.ndarray, tolerance: float) -> np.ndarray:
-    """Whether a viewer's slerp between the rotations of Euler triples ``first`` and ``last``
-    (N, 3 each, in ``order``) lies more than ``tolerance`` outside the box [lo, hi] (N, 3)
-    halfway (where such a slerp strays furthest): :func:`outside_box` of the normalised sum
-    of their quaternions (:func:`quaternion_from_euler`), the shorter way, in one C pass."""
+    """Whether a viewer's slerp between unit quaternions ``first`` and ``last`` (N, 4 each)
+    lies more than ``tolerance`` outside the box [lo, hi] (N, 3) of Euler ``order`` halfway
+    (where such a slerp strays furthest): :func:`outside_box` of their normalised sum, the
+    shorter way, in one C pass."""
     return native.halfway_outside_rows(first, last, _kernel_order(order), lo, hi, tolerance)
 
 

@@ -12,13 +12,18 @@ import ctypes
 from pathlib import Path
 
 import numpy as np
-from numpy.ctypeslib import ndpointer
 
 from slcompile.native.build import library_name
 
 _FOLDER = Path(__file__).resolve().parent
-_F64 = ndpointer(np.float64, flags="C_CONTIGUOUS")
-_U8 = ndpointer(np.uint8, flags="C_CONTIGUOUS")
+# arrays go to C as their addresses: each wrapper makes its arrays C-contiguous of the type
+# the kernel takes (numpy's ndpointer would check that again, at a microsecond a pointer)
+_F64 = _U8 = _I64 = ctypes.c_void_p
+
+
+def _at(array: np.ndarray) -> int:
+    """The address of a C-contiguous array's data, for a kernel's pointer argument."""
+    return array.ctypes.data
 
 
 _D = ctypes.c_double
@@ -66,7 +71,6 @@ def _load() -> ctypes.CDLL:
     for name in ("outside_box_rows", "euler_in_box_rows", "halfway_outside_rows", "euler_rows",
                  "quaternion_rows"):
         getattr(library, name).restype = None
-    _I64 = ndpointer(np.int64, flags="C_CONTIGUOUS")
     library.chain_pose_rows.argtypes = [ctypes.c_int64, _I64, _F64, _U8, _F64, ctypes.c_int64,
                                         _F64, _F64]
     library.chain_pose_rows.restype = None
@@ -95,8 +99,9 @@ def clamp_rows(quats: np.ndarray, axes: tuple[int, int, int], even: bool, lo: np
     if quats.shape != (rows, 4) or lo.shape != (rows, 3) or hi.shape != (rows, 3):
         raise ValueError(f"clamp_rows: shapes {quats.shape}, {lo.shape}, {hi.shape}")
     result, outside, moved = np.empty((rows, 4)), np.empty(rows, np.uint8), np.empty(rows)
-    _LIBRARY.clamp_rows(quats, rows, *axes, 1.0 if even else -1.0, lo, hi, float(tolerance),
-                        *map(float, thresholds), result, outside, moved)
+    _LIBRARY.clamp_rows(_at(quats), rows, *axes, 1.0 if even else -1.0, _at(lo), _at(hi),
+                        float(tolerance), *map(float, thresholds), _at(result), _at(outside),
+                        _at(moved))
     return result, outside.view(bool), moved
 
 
@@ -115,7 +120,7 @@ def euler_rows(quats: np.ndarray, order: tuple) -> np.ndarray:
     :func:`slcompile.body.limits.euler_from_quaternion`."""
     (quats,) = _rows(quats, width=(4,))
     out = np.empty((len(quats), 3))
-    _LIBRARY.euler_rows(quats, len(quats), *order, out)
+    _LIBRARY.euler_rows(_at(quats), len(quats), *order, _at(out))
     return out
 
 
@@ -124,7 +129,7 @@ def quaternion_rows(angles: np.ndarray, order: tuple) -> np.ndarray:
     in the ``order``; see :func:`slcompile.body.limits.quaternion_from_euler`."""
     (angles,) = _rows(angles, width=(3,))
     out = np.empty((len(angles), 4))
-    _LIBRARY.quaternion_rows(angles, len(angles), *order, out)
+    _LIBRARY.quaternion_rows(_at(angles), len(angles), *order, _at(out))
     return out
 
 
@@ -135,7 +140,8 @@ def outside_box_rows(quats: np.ndarray, order: tuple, lo: np.ndarray, hi: np.nda
     sign, the gimbal threshold); see :func:`slcompile.body.limits.outside_box`."""
     quats, lo, hi = _rows(quats, lo, hi, width=(4, 3, 3))
     out = np.empty(len(quats), np.uint8)
-    _LIBRARY.outside_box_rows(quats, len(quats), *order, lo, hi, float(tolerance), out)
+    _LIBRARY.outside_box_rows(_at(quats), len(quats), *order, _at(lo), _at(hi), float(tolerance),
+                              _at(out))
     return out.view(bool)
 
 
@@ -144,19 +150,20 @@ def euler_in_box_rows(quats: np.ndarray, order: tuple, lo: np.ndarray, hi: np.nd
     """``limits.c``'s ``euler_in_box_rows``; see :func:`slcompile.body.limits.euler_in_box`."""
     quats, lo, hi = _rows(quats, lo, hi, width=(4, 3, 3))
     out = np.empty((len(quats), 3))
-    _LIBRARY.euler_in_box_rows(quats, len(quats), *order, lo, hi, out)
+    _LIBRARY.euler_in_box_rows(_at(quats), len(quats), *order, _at(lo), _at(hi), _at(out))
     return out
 
 
 def halfway_outside_rows(first: np.ndarray, last: np.ndarray, order: tuple, lo: np.ndarray,
                          hi: np.ndarray, tolerance: float) -> np.ndarray:
-    """``limits.c``'s ``halfway_outside_rows``: whether the slerp halfway between the rotations
-    of Euler triples ``first`` and ``last`` (N, 3 each) lies more than ``tolerance`` outside
-    the boxes [lo, hi] (N, 3); see :func:`slcompile.body.limits.halfway_outside`."""
-    first, last, lo, hi = _rows(first, last, lo, hi, width=(3, 3, 3, 3))
+    """``limits.c``'s ``halfway_outside_rows``: whether the slerp halfway between the unit
+    quaternions ``first`` and ``last`` (N, 4 each) lies more than ``tolerance`` outside the
+    boxes [lo, hi] (N, 3) of the Euler ``order``; see
+    :func:`slcompile.body.limits.halfway_outside`."""
+    first, last, lo, hi = _rows(first, last, lo, hi, width=(4, 4, 3, 3))
     out = np.empty(len(first), np.uint8)
-    _LIBRARY.halfway_outside_rows(first, last, len(first), *order, lo, hi, float(tolerance),
-                                  out)
+    _LIBRARY.halfway_outside_rows(_at(first), _at(last), len(first), *order, _at(lo), _at(hi),
+                                  float(tolerance), _at(out))
     return out.view(bool)
 
 
@@ -177,8 +184,8 @@ def chain_pose_rows(parents: np.ndarray, offsets: np.ndarray, rotated: np.ndarra
         raise ValueError(f"chain_pose_rows: parents {parents.shape}, offsets {offsets.shape}, "
                          f"local {local.shape}")
     positions, orientations = np.empty((joints, rows, 3)), np.empty((joints, rows, 3, 3))
-    _LIBRARY.chain_pose_rows(joints, parents, offsets, rotated, local, rows, positions,
-                             orientations)
+    _LIBRARY.chain_pose_rows(joints, _at(parents), _at(offsets), _at(rotated), _at(local), rows,
+                             _at(positions), _at(orientations))
     return positions, orientations
 
 
@@ -206,12 +213,15 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
               "score": np.empty(count)} if score else {}
     spare = np.empty(0)
     swivels = np.ascontiguousarray(swivels, dtype=np.float64)
+    twists = np.ascontiguousarray(twists, dtype=np.float64)
+    # scratch: each row's flexion at no pronation, worked out by its first candidate
+    first_bend, first_p = np.empty((len(distance), 5)), np.empty((len(distance), 3))
+    first_done = np.zeros(len(distance), np.uint8)
     _LIBRARY.arm_candidates(
-        ctypes.byref(constants), count, rows, candidates, distance, t_hat, q_side, across,
-        to_hand, None if near_array is None else near_array.ctypes.data, swivels, len(swivels),
-        np.ascontiguousarray(twists, dtype=np.float64), int(score), out["psi"], out["theta"],
-        out["q_sh"], out["q_wr"], scored.get("limited_sh", spare),
-        scored.get("limited_wr", spare), scored.get("score", spare),
-        np.empty((len(distance), 5)), np.empty((len(distance), 3)),
-        np.zeros(len(distance), np.uint8))
+        ctypes.byref(constants), count, _at(rows), _at(candidates), _at(distance), _at(t_hat),
+        _at(q_side), _at(across), _at(to_hand), None if near_array is None else _at(near_array),
+        _at(swivels), len(swivels), _at(twists), int(score),
+        *(_at(a) for a in (out["psi"], out["theta"], out["q_sh"], out["q_wr"])),
+        *(_at(scored.get(key, spare)) for key in ("limited_sh", "limited_wr", "score")),
+        _at(first_bend), _at(first_p), _at(first_done))
     return {**out, **scored}

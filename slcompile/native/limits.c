@@ -299,18 +299,17 @@ void euler_in_box_rows(const double *quats, int64_t rows, int axis_i, int axis_j
     }
 }
 
-/* Per row: whether the slerp halfway between the rotations of Euler triples first and last
- * (their normalised sum, the shorter way) lies more than tolerance outside the box [lo, hi]:
- * how far a viewer's slerp between two keys strays, where it strays most. */
+/* Per row: whether the slerp halfway between the unit quaternions first and last (their
+ * normalised sum, the shorter way) lies more than tolerance outside the box [lo, hi]: how
+ * far a viewer's slerp between two keys strays, where it strays most. */
 void halfway_outside_rows(const double *first, const double *last, int64_t rows, int axis_i,
                           int axis_j, int axis_k, double sign, double gimbal,
                           const double *lo, const double *hi, double tolerance,
                           uint8_t *out) {
     Order o = {axis_i, axis_j, axis_k, sign, gimbal};
     for (int64_t r = 0; r < rows; r++) {
-        double q0[4], q1[4], total[4];
-        quaternion(first + 3 * r, o, q0);
-        quaternion(last + 3 * r, o, q1);
+        const double *q0 = first + 4 * r, *q1 = last + 4 * r;
+        double total[4];
         double dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3];
         for (int n = 0; n < 4; n++) total[n] = q0[n] + (dot < 0 ? -q1[n] : q1[n]);
         double norm = sqrt(total[0] * total[0] + total[1] * total[1] + total[2] * total[2]

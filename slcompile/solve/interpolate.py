@@ -304,10 +304,10 @@ class PoseInterpolator:
             steps = first + fraction[:, None] * (angles[order][pair + 1, moving] - first)
             starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
-            strays = halfway_outside(steps[starts], steps[starts + 1], order,
+            quats = quaternion_from_euler(steps, order)  # once each: most end one step, start
+            strays = halfway_outside(quats[starts], quats[starts + 1], order,  # the next
                                      lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
             if near_lock:
-                quats = quaternion_from_euler(steps, order)
                 # the steps whose Euler way crosses the lock (the slerp between its ends then
                 # takes another way, which can leave the box far), and those whose slerp comes
                 # within LOCK_PASS of the lock (anywhere: one can dip nearer than either end),
