@@ -222,3 +222,13 @@ def _along(q0, q1, fractions):
     """The slerp from q0 to q1 at each of the fractions."""
     count = len(fractions)
     return slerp(np.tile(q0, (count, 1)), np.tile(q1, (count, 1)), fractions)
+
+
+def test_any_and_all_of_four_are_numpys_reductions():
+    from slcompile.solve.quaternions import all_of_four, any_of_four
+
+    rng = np.random.default_rng(4)
+    keys = rng.integers(0, 3, (7, 5, 4)).astype(float)
+    for mask in (keys != 0, keys[1:] != keys[:-1], (keys == 1)[:, ::2], np.zeros((0, 4), bool)):
+        assert np.array_equal(any_of_four(mask), np.any(mask, axis=-1))
+        assert np.array_equal(all_of_four(mask), np.all(mask, axis=-1))

@@ -25,6 +25,7 @@ import json
 import struct
 import tempfile
 from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Any, BinaryIO
 
 from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, Bounds, animation_of
@@ -46,7 +47,7 @@ def json_text(value: Any) -> str:
 
 
 def _as_dict(value: Any) -> dict:
-    if isinstance(value, Mapping):
+    if type(value) is MappingProxyType or isinstance(value, Mapping):  # frozen extras first
         return dict(value)
     raise TypeError(f"{type(value).__name__} cannot be written as JSON")
 
@@ -167,22 +168,27 @@ class GltfWriter:
             raise ClipError(f"clip name {clip.name!r} is used twice; names must be unique")
         staged: list[tuple[str, bytes, dict]] = []
         staged_keys: dict[tuple, int] = {}
+        recent = self._recent
         sizes = {view: store.size for view, store in self._views.items()}
+        first_number = self._first + self._accessors.count
 
         def stage(data: bytes, count: int, accessor_type: str, view: str, bounds: Bounds
                   ) -> int:
             key = (view, accessor_type, bounds is not None,
                    hashlib.blake2b(data, digest_size=16).digest())
-            found = staged_keys.get(key, self._recent.get(key))
+            found = staged_keys.get(key)
+            if found is None:
+                found = recent.get(key)
             if found is not None:
                 return found
             accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
                         "componentType": FLOAT, "count": count, "type": accessor_type}
             if bounds is not None:
                 accessor["min"], accessor["max"] = bounds
-            padded = data + b"\0" * (-len(data) % ALIGNMENT)
+            padded = data if not len(data) % ALIGNMENT else \
+                data + b"\0" * (-len(data) % ALIGNMENT)
             sizes[view] += len(padded)
-            number = self._first + self._accessors.count + len(staged)
+            number = first_number + len(staged)
             staged.append((view, padded, accessor))
             staged_keys[key] = number
             return number
@@ -191,10 +197,11 @@ class GltfWriter:
         for view, store in self._views.items():
             store.append(b"".join([padded for at, padded, _ in staged if at == view]))
         self._accessors.extend([accessor for _, _, accessor in staged])
-        for key, number in staged_keys.items():
-            if len(self._recent) >= RECENT_ARRAYS:
-                del self._recent[next(iter(self._recent))]
-            self._recent[key] = number
+        # the new arrays are remembered, the oldest forgotten past RECENT_ARRAYS (none of the
+        # new ones: a clip has far fewer)
+        recent.update(staged_keys)
+        for _ in range(len(recent) - RECENT_ARRAYS):
+            del recent[next(iter(recent))]
         self._animations.extend([animation.as_json() if self._animations.objects is not None
                                  else animation])
         self._names.add(clip.name)

@@ -62,6 +62,7 @@ from slcompile.solve.arm import (
     hand_axes,
 )
 from slcompile.solve.kinematics import ancestors, cross
+from slcompile.solve.quaternions import any_of_four
 
 SWIVELS = tuple(np.radians(np.arange(-90.0, 90.1, 7.5)))
 """Elbow swivel offsets (radians) tried around the natural swivel."""
@@ -160,7 +161,7 @@ def _chain(skeleton: Skeleton, tip: str) -> tuple[tuple[str, ...], np.ndarray, n
 
 
 def _changed(before: np.ndarray, after: np.ndarray) -> np.ndarray:
-    return np.any(before != after, axis=-1)
+    return any_of_four(before != after)
 
 
 def _clavicle_help(skeleton: Skeleton, prefix: str, targets: np.ndarray, base: dict,

@@ -19,6 +19,7 @@ from slcompile.body.skeleton import Skeleton
 from slcompile.lexicon.handshapes import Handshape, joint_rotations, load_handshapes
 from slcompile.solve.arm import FINGERS, _side_prefix, hand_axes
 from slcompile.solve.kinematics import matrix_from_q_wxyz
+from slcompile.solve.quaternions import any_of_four
 
 IDENTITY = (1.0, 0.0, 0.0, 0.0)
 SKIN_M = 0.012
@@ -42,7 +43,7 @@ def posed_hands(skeleton: Skeleton, side: str, requests: Sequence[tuple[str, flo
     limited, _ = apply_limits(asked, skeleton)
     out: list[tuple[dict[str, np.ndarray], int]] = [({}, 0) for _ in requests]
     for joint, rows in joints.items():
-        changed = np.any(limited[joint] != asked[joint], axis=-1)
+        changed = any_of_four(limited[joint] != asked[joint])
         for row, n in enumerate(rows):
             rotations, count = out[n]
             rotations[joint] = limited[joint][row]

@@ -19,7 +19,7 @@ import numpy as np
 from slcompile.body.limits import (clamp_distance, euler_in_box, halfway_outside,
                                    matrix_from_quaternion, outside_box, quaternion_from_euler)
 from slcompile.body.skeleton import AXES, Skeleton
-from slcompile.solve.quaternions import slerp
+from slcompile.solve.quaternions import any_of_four, slerp
 from slcompile.solve.timing import minimum_jerk
 
 
@@ -181,7 +181,7 @@ class PoseInterpolator:
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
         needed = np.where(eased, least, 1)
-        moved = np.any(keys[1:] != keys[:-1], axis=-1)  # (K - 1, J)
+        moved = any_of_four(keys[1:] != keys[:-1])  # (K - 1, J)
         angles, coupled = {}, {}
         for order, index in self._groups.items():
             if order is None:

@@ -28,7 +28,7 @@ from slcompile.solve.clearance import TorsoClearance, Via
 from slcompile.solve.face import face_tracks
 from slcompile.solve.layout import Laid, MotionOptions, lay_out, transition_frames
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.solve.quaternions import angles_between, slerp
+from slcompile.solve.quaternions import all_of_four, angles_between, any_of_four, slerp
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
@@ -75,14 +75,21 @@ def keyed_groups(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     """The keys that move: a key of a joint that holds still on both sides (the same rotation
     as the keys before and after it) adds nothing to the interpolation and is dropped; joints
     left with the same key times share one :class:`JointKeys` (one times accessor)."""
-    still = np.all(np.abs(np.diff(rotations, axis=1)) < 1e-9, axis=-1)  # (J, K-1)
+    still = all_of_four(np.abs(rotations[:, 1:] - rotations[:, :-1]) < 1e-9)  # (J, K-1)
     keep = np.ones(rotations.shape[:2], bool)
     keep[:, 1:-1] = ~(still[:, :-1] & still[:, 1:])
+    # rows told apart by their kept keys as bits, one bytes object sliced per row
+    width = (keep.shape[1] + 7) // 8
+    packed = np.packbits(keep, axis=1).tobytes()
     groups: dict[bytes, list[int]] = {}
     for row in range(len(joints)):
-        groups.setdefault(keep[row].tobytes(), []).append(row)
-    return [JointKeys(tuple(joints[r] for r in rows), times[keep[rows[0]]],
-                      rotations[rows][:, keep[rows[0]]]) for rows in groups.values()]
+        groups.setdefault(packed[row * width:(row + 1) * width], []).append(row)
+    out = []
+    for rows in groups.values():
+        kept = keep[rows[0]]
+        values = rotations if len(rows) == len(joints) else rotations[rows]
+        out.append(JointKeys(tuple(joints[r] for r in rows), times[kept], values[:, kept]))
+    return out
 
 
 def solve_plans(plans: Sequence[Plan], body: BodyModel,
@@ -298,8 +305,8 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
         # largest and the smallest key against the first tell (rounding keeps the order of
         # differences), two reductions instead of a difference of every key
         first = dense[0]
-        moving = ((dense.max(axis=0) - first > 1e-9) | (first - dense.min(axis=0) > 1e-9)
-                  ).any(axis=-1)
+        moving = any_of_four((dense.max(axis=0) - first > 1e-9)
+                             | (first - dense.min(axis=0) > 1e-9))
         rotations = np.transpose(dense, (1, 0, 2))[moving]
     else:
         moving, rotations = np.zeros(0, bool), np.zeros((0, len(dense), 4))

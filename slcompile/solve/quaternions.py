@@ -6,6 +6,18 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 
+def any_of_four(mask: np.ndarray) -> np.ndarray:
+    """``np.any(mask, axis=-1)`` of booleans (..., 4) (a quaternion's components compared):
+    the four read as one 32-bit word, many times faster than numpy's reduction along so
+    short an axis."""
+    return np.ascontiguousarray(mask, dtype=bool).view(np.uint32)[..., 0] != 0
+
+
+def all_of_four(mask: np.ndarray) -> np.ndarray:
+    """``np.all(mask, axis=-1)`` of booleans (..., 4), as :func:`any_of_four`."""
+    return np.ascontiguousarray(mask, dtype=bool).view(np.uint32)[..., 0] == 0x01010101
+
+
 def slerp(q0: ArrayLike, q1: ArrayLike, fraction: ArrayLike) -> np.ndarray:
     """Spherical interpolation from q0 to q1 (shape (..., 4)) by ``fraction`` (a number or one
     per leading row), along the shorter arc."""
