@@ -18,6 +18,7 @@ from typing import Any, Callable, Iterator, NamedTuple, Optional
 
 import numpy as np
 
+from slcompile import native
 from slcompile.ir.pose import Clip, ClipError, JointKeys, TranslationTrack
 
 INPUT_VIEW = "animation-input"
@@ -140,27 +141,13 @@ def _times_f32(clip: Clip, tracks: list[_Keys]) -> list[tuple[bytes, float, floa
 def _stored(path: str, values: list[np.ndarray]) -> bytes:
     """The values of many tracks ((J, K, 3 or 4) arrays, one row of keys per joint) as stored,
     row after row: translations as they are, rotations (w, x, y, z) as unit (x, y, z, w), each
-    key in the hemisphere of the one before in its row (the same rotations)."""
+    key in the hemisphere of the one before in its row (the same rotations), little-endian
+    float32."""
     if not values:
         return b""
     if path == "translation":
         return np.concatenate([v.reshape(-1, 3) for v in values]).astype("<f4").tobytes()
-    # as one (4, n) array, w, x, y, z each a row (the rows of keys end to end): sums over its
-    # first axis cost ~1 ns a key where sums along a last axis of 4 cost ~20; both add the
-    # components left to right, so these are the bits np.linalg.norm and np.sum would give
-    q = np.concatenate([v.transpose(2, 0, 1).reshape(4, -1) for v in values], axis=1)
-    q /= np.sqrt((q * q).sum(axis=0))
-    lengths = np.repeat([v.shape[1] for v in values], [v.shape[0] for v in values])
-    starts = np.cumsum(lengths) - lengths
-    flips = np.zeros(q.shape[1], bool)
-    flips[1:] = (q[:, 1:] * q[:, :-1]).sum(axis=0) < 0
-    flips[starts] = False  # a row's first key keeps its sign
-    odd = np.logical_xor.accumulate(flips)  # flips so far; within a row, since its start:
-    odd ^= np.repeat(odd[starts], lengths)
-    stored = np.empty((q.shape[1], 4), "<f4")
-    stored[:, :3], stored[:, 3] = q[1:].T, q[0]  # (x, y, z, w)
-    stored[odd] *= -1  # exact: the negated rotation, the same one
-    return stored.tobytes()
+    return native.stored_rotations(values).tobytes()  # in C: slcompile/native/stored.c
 
 
 def _rows(data: bytes, tracks: list[_Keys]) -> Iterator[bytes]:

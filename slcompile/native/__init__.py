@@ -79,6 +79,8 @@ def _load() -> ctypes.CDLL:
                                        _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
                                        _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8]
     library.arm_candidates.restype = None
+    library.stored_rotations.argtypes = [_F64, ctypes.c_int64, _I64, ctypes.c_void_p]
+    library.stored_rotations.restype = None
     return library
 
 
@@ -225,3 +227,18 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
         *(_at(scored.get(key, spare)) for key in ("limited_sh", "limited_wr", "score")),
         _at(first_bend), _at(first_p), _at(first_done))
     return {**out, **scored}
+
+
+def stored_rotations(tracks: list[np.ndarray]) -> np.ndarray:
+    """``stored.c``'s ``stored_rotations``: the rotation keys of tracks ((J, K, 4) arrays of
+    (w, x, y, z), one row of keys per joint) as a glTF stores them, row after row: (N, 4)
+    float32 (x, y, z, w), each normalised and in the hemisphere of the key before it in its
+    row; see :func:`slcompile.emit.animation._stored`."""
+    if any(v.ndim != 3 or v.shape[2] != 4 for v in tracks):
+        raise ValueError(f"stored_rotations: shapes {[v.shape for v in tracks]}")
+    values = np.ascontiguousarray(np.concatenate([v.reshape(-1) for v in tracks])
+                                  if len(tracks) != 1 else tracks[0], dtype=np.float64)
+    shapes = np.array([v.shape[:2] for v in tracks], np.int64).reshape(-1)
+    out = np.empty((values.size // 4, 4), np.float32)
+    _LIBRARY.stored_rotations(_at(values), len(tracks), _at(shapes), _at(out))
+    return out
