@@ -154,33 +154,32 @@ def test_signs_that_once_were_implausible_are_plausible(signs):
     assert plausible_but_for_the_torso(output.gltf.glb()) == []
 
 
-def test_a_step_whose_slerp_dips_nearer_the_lock_than_its_ends_stays_within_the_limits():
+LEFT_THE_LIMITS = {
     # on the Woman at 60 fps, the right shoulder's transition across x = -90 (zxy) had a
     # step ending 9 and 6.4 degrees from the lock whose slerp passed nearer between them and
     # left the box by 0.9 degrees in a spike the step's sixteenths missed
-    sign = ("M557x579S14b05532x483S37017474x536S1eb02464x443S13955514x543S13d09457x485"
-            "S37540465x531S15249499x468")
-    output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar("woman"),
-                             mesh=False, options=CompileOptions(fps=60.0))
-    assert plausible_but_for_the_torso(output.gltf.glb()) == []
-
-
-def test_a_step_whose_euler_way_crosses_the_lock_is_checked_along_its_slerp():
+    "a step whose slerp dips nearer the lock than its ends": (
+        "M557x579S14b05532x483S37017474x536S1eb02464x443S13955514x543S13d09457x485"
+        "S37540465x531S15249499x468", "woman", CompileOptions(fps=60.0)),
     # on the Woman at double speed, a step of the right shoulder's first transition crosses
     # x = -90 on its Euler way while the slerp between its ends keeps away from the lock and
     # leaves the box by up to 23 degrees: the step is checked along its length all the same
-    output = compile_to_gltf([parse("M541x552S30402487x509S16737521x440", fmt="fsw")],
-                             avatar=choose_avatar("woman"), mesh=False,
-                             options=CompileOptions(speed=2.0))
-    assert plausible_but_for_the_torso(output.gltf.glb()) == []
-
-
-def test_a_shrug_composed_onto_keys_on_the_edge_of_a_range_keeps_its_slerps_inside():
+    "a step whose Euler way crosses the lock": (
+        "M541x552S30402487x509S16737521x440", "woman", CompileOptions(speed=2.0)),
     # on the Boy at double speed, a shoulder shrug composed onto the left clavicle's keys left
     # two neighbouring keys on the edge of its z range (-5 degrees) with x and y turning 26
     # degrees between them: the slerp between them dipped to -5.55 (keys are put between)
-    sign = ("M572x579S36f2c507x474S17832509x532S37716529x430S37117487x545S1f751541x531"
-            "S25e11516x441S28318486x548")
-    output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar("boy"),
-                             mesh=False, options=CompileOptions(speed=2.0))
+    "a shrug composed onto keys on the edge of a range": (
+        "M572x579S36f2c507x474S17832509x532S37716529x430S37117487x545S1f751541x531"
+        "S25e11516x441S28318486x548", "boy", CompileOptions(speed=2.0)),
+}
+"""Random signs whose played slerps once left the joint limits: each sign, the avatar and
+the options it did so with."""
+
+
+@pytest.mark.parametrize("sign, avatar, options", LEFT_THE_LIMITS.values(),
+                         ids=LEFT_THE_LIMITS.keys())
+def test_slerps_that_once_left_the_limits_stay_within_them(sign, avatar, options):
+    output = compile_to_gltf([parse(sign, fmt="fsw")], avatar=choose_avatar(avatar),
+                             mesh=False, options=options)
     assert plausible_but_for_the_torso(output.gltf.glb()) == []

@@ -137,10 +137,10 @@ def kernel_box(skeleton: Skeleton, name: str) -> native.JointBox:
     if limits is None:
         return native.JointBox(has_limits=0)
     ranges = limits.ranges_in_order
-    return native.JointBox(
-        has_limits=1, axes=tuple(AXES.index(a) for a in limits.order),
-        sign=1.0 if limits.order in _EVEN_ORDERS else -1.0,
-        lo=tuple(np.radians([r.lo for r in ranges])), hi=tuple(np.radians([r.hi for r in ranges])))
+    *axes, sign, _ = _kernel_order(limits.order)
+    return native.JointBox(has_limits=1, axes=tuple(axes), sign=sign,
+                           lo=tuple(np.radians([r.lo for r in ranges])),
+                           hi=tuple(np.radians([r.hi for r in ranges])))
 
 
 def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -221,9 +221,8 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
 
     Worked out row by row in C (``slcompile/native/limits.c``): one pass over the batch.
     """
-    i, j, k, _, _ = _kernel_order(order)
-    return native.clamp_rows(quats, (i, j, k), order in _EVEN_ORDERS, lo, hi, tolerance,
-                             LIMIT_THRESHOLDS)
+    return native.clamp_rows(quats, _kernel_order(order), lo, hi, tolerance, _NEAR_GIMBAL,
+                             _LOCK_CLAMP)
 
 
 # --- conversions (vectorised over the leading axis) -------------------------------------------

@@ -87,23 +87,19 @@ def _load() -> ctypes.CDLL:
 _LIBRARY = _load()
 
 
-def clamp_rows(quats: np.ndarray, axes: tuple[int, int, int], even: bool, lo: np.ndarray,
-               hi: np.ndarray, tolerance: float, thresholds: tuple[float, float, float]
+def clamp_rows(quats: np.ndarray, order: tuple, lo: np.ndarray, hi: np.ndarray,
+               tolerance: float, near_gimbal: float, lock_clamp: float
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``limits.c``'s ``clamp_rows``: quaternions (N, 4) of one Euler order (the indices of its
-    axes, whether it is even) clamped to the boxes [lo, hi] (N, 3), with the thresholds on the
-    middle angle's cosine (gimbal, near the lock, lock clamp); see
-    :func:`slcompile.body.limits._clamp_rows`."""
-    quats = np.ascontiguousarray(quats, dtype=np.float64)
-    lo = np.ascontiguousarray(lo, dtype=np.float64)
-    hi = np.ascontiguousarray(hi, dtype=np.float64)
+    """``limits.c``'s ``clamp_rows``: quaternions (N, 4) of the Euler ``order`` (its axes, the
+    sign, the gimbal threshold) clamped to the boxes [lo, hi] (N, 3), with the thresholds on
+    the middle angle's cosine near the lock; see :func:`slcompile.body.limits._clamp_rows`."""
+    quats, lo, hi = _rows(quats, lo, hi, width=(4, 3, 3))
     rows = len(quats)
-    if quats.shape != (rows, 4) or lo.shape != (rows, 3) or hi.shape != (rows, 3):
-        raise ValueError(f"clamp_rows: shapes {quats.shape}, {lo.shape}, {hi.shape}")
     result, outside, moved = np.empty((rows, 4)), np.empty(rows, np.uint8), np.empty(rows)
-    _LIBRARY.clamp_rows(_at(quats), rows, *axes, 1.0 if even else -1.0, _at(lo), _at(hi),
-                        float(tolerance), *map(float, thresholds), _at(result), _at(outside),
-                        _at(moved))
+    *axes, sign, gimbal = order
+    _LIBRARY.clamp_rows(_at(quats), rows, *axes, sign, _at(lo), _at(hi), float(tolerance),
+                        gimbal, float(near_gimbal), float(lock_clamp), _at(result),
+                        _at(outside), _at(moved))
     return result, outside.view(bool), moved
 
 

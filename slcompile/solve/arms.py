@@ -361,7 +361,6 @@ def _arm_at_rest(skeleton: Skeleton, side: str) -> tuple[float, native.ArmConsta
     return reach, _constants(skeleton, side, a0, f0, 1.0 if side == "right" else -1.0)
 
 
-
 def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarray,
              candidates: np.ndarray, geometry: "_Geometry", free_rows: np.ndarray) -> None:
     """Try ``candidates[j]`` (one row of candidates per entry ``which[j]`` of the free rows)
@@ -416,9 +415,6 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
     the shoulder and wrist rotations ``q_sh``, ``q_wr`` before the limits.  Flexion and
     pronation by two rounds of fixed-point iteration from no pronation, the arm then worked
     out once more for the pronation found (in C: ``slcompile/native/arms.c``)."""
-    if not len(rows):  # a batch whose rows are all free (or all fixed): nothing to work out
-        return {"psi": np.zeros(0), "theta": np.zeros(0), "q_sh": np.zeros((0, 4)),
-                "q_wr": np.zeros((0, 4))}
     return native.arm_candidates(g.constants, rows, candidate, g.rows, g.near, SWIVELS_ARRAY,
                                  TWISTS_ARRAY, score=False)
 
@@ -434,10 +430,6 @@ def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool
     ``READ_LIMIT``) + ``SHOULDER_CLAMP_COST`` x the shoulder's clamp (radians) +
     ``SWIVEL_COST`` x the swivel's offset (in C: ``slcompile/native/arms.c``)."""
     every = candidates if paired else np.repeat(candidates, len(rows))
-    if not len(every):
-        empty = {key: np.zeros((0, 4)) for key in ("q_sh", "q_wr", "limited_sh", "limited_wr")}
-        return np.zeros((len(candidates), 0)), {"psi": np.zeros(0), "theta": np.zeros(0),
-                                                **empty}
     arm = native.arm_candidates(g.constants, rows if paired else np.tile(rows, len(candidates)),
                                 every, g.rows, g.near, SWIVELS_ARRAY, TWISTS_ARRAY, score=True)
     score = arm.pop("score")

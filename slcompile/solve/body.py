@@ -55,13 +55,12 @@ class BodyModel:
     skeleton: Skeleton
     _hands: dict = field(default_factory=dict, repr=False)
     _sites: dict = field(default_factory=dict, repr=False)
-    _memo: dict = field(default_factory=dict, repr=False)
 
     def memo(self, key, make):
-        """``make()``, computed once per model for ``key``."""
-        if key not in self._memo:
-            self._memo[key] = make()
-        return self._memo[key]
+        """``make()``, computed once for ``key``: kept with the skeleton
+        (:meth:`~slcompile.body.skeleton.Skeleton.derived`), as what it holds depends on the
+        skeleton and the packaged lexicon alone."""
+        return self.skeleton.derived(key, make)
 
     def site(self, name: str) -> np.ndarray:
         """A body site's position at rest on this skeleton (joint centre + site offset)."""
@@ -163,11 +162,9 @@ class BodyModel:
         """The hand's rotations (len(joints), 4) over ``joints`` (identity for a joint the
         handshape leaves at rest)."""
         key = ("finger_array", handshape, side, CURL_STEP * round(curl / CURL_STEP), joints)
-        if key not in self._memo:
-            rotations = self.hand(handshape, side, curl).rotations
-            self._memo[key] = np.array([rotations.get(j, (1.0, 0.0, 0.0, 0.0))
-                                        for j in joints], float)
-        return self._memo[key]
+        return self.memo(key, lambda: np.array(
+            [self.hand(handshape, side, curl).rotations.get(j, (1.0, 0.0, 0.0, 0.0))
+             for j in joints], float))
 
     def _below_wrist(self, prefix: str) -> tuple[tuple[str, str, np.ndarray], ...]:
         """The joints below a wrist, parents first, with their parents and rest offsets."""

@@ -46,6 +46,8 @@ END_FRACTIONS = np.array([1.0, 2.0, 30.0, 31.0]) / 32
 """Fractions near its ends at which a transition near the torso is followed too: its densified
 keys, which a viewer plays and the judge checks, crowd there (minimum-jerk timing), where the
 evenly spread fractions are an eighth of the way apart."""
+_ARM_CHAIN_PARENTS = np.arange(-1, len(ARM_JOINTS))
+"""The parents in an arm's chain (``_Arm.chain``): its root, then each joint on the last."""
 DEEPER_THAN_KEY_M = 0.01
 """The way from or to a key inside the torso gets a via where it goes this much deeper than
 that key."""
@@ -78,8 +80,8 @@ class _Arm:
 
     side: str
     columns: np.ndarray          # (4,) ARM_JOINTS in the pose's joints
-    start: np.ndarray            # (3,) the arm's root (its sternoclavicular joint) at rest
-    offsets: np.ndarray          # (4, 3) each arm joint's offset from its parent
+    chain: np.ndarray            # (5, 3) the arm's root (its sternoclavicular joint) at rest,
+                                 # then each arm joint's offset from its parent
     orders: tuple                # per arm joint its Euler order (None: a free joint)
     lo: np.ndarray               # (4, 3) radians
     hi: np.ndarray
@@ -124,8 +126,8 @@ class TorsoClearance:
                 rows[name] = len(below)
                 below.append(name)
         return _Arm(side, np.array([index[n] for n in names]),
-                    np.asarray(skeleton[skeleton[names[0]].parent].center, float),
-                    np.array([skeleton.offset(n) for n in names], float),
+                    np.array([skeleton[skeleton[names[0]].parent].center]
+                             + [skeleton.offset(n) for n in names], float),
                     tuple(l.order if l else None for l in limits), lo, hi,
                     np.array([rows[skeleton[n].parent] for n in below]),
                     np.array([skeleton.offset(n) for n in below], float).reshape(-1, 3),
@@ -219,12 +221,10 @@ class TorsoClearance:
         """Wrist positions (N, 3) and hand orientations (N, 3, 3) of arm rotations (N, 4, 4)
         (the spine at rest), in one C pass (``slcompile/native/chain.c``): the chain is the
         arm's root at rest, then its joints."""
-        joints = len(ARM_JOINTS)
-        local = np.empty((joints + 1, len(rotations), 4))
+        local = np.empty((len(ARM_JOINTS) + 1, len(rotations), 4))
         local[1:] = rotations.transpose(1, 0, 2)
-        positions, frames = native.chain_pose_rows(
-            np.arange(-1, joints), np.concatenate([arm.start[None], arm.offsets]),
-            np.arange(joints + 1) > 0, local)
+        positions, frames = native.chain_pose_rows(_ARM_CHAIN_PARENTS, arm.chain,
+                                                   _ARM_CHAIN_PARENTS >= 0, local)
         return positions[-1], frames[-1]
 
     def wrists(self, keys: np.ndarray) -> np.ndarray:

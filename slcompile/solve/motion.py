@@ -78,18 +78,11 @@ def keyed_groups(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     still = all_of_four(np.abs(rotations[:, 1:] - rotations[:, :-1]) < 1e-9)  # (J, K-1)
     keep = np.ones(rotations.shape[:2], bool)
     keep[:, 1:-1] = ~(still[:, :-1] & still[:, 1:])
-    # rows told apart by their kept keys as bits, one bytes object sliced per row
-    width = (keep.shape[1] + 7) // 8
-    packed = np.packbits(keep, axis=1).tobytes()
     groups: dict[bytes, list[int]] = {}
     for row in range(len(joints)):
-        groups.setdefault(packed[row * width:(row + 1) * width], []).append(row)
-    out = []
-    for rows in groups.values():
-        kept = keep[rows[0]]
-        values = rotations if len(rows) == len(joints) else rotations[rows]
-        out.append(JointKeys(tuple(joints[r] for r in rows), times[kept], values[:, kept]))
-    return out
+        groups.setdefault(keep[row].tobytes(), []).append(row)
+    return [JointKeys(tuple(joints[r] for r in rows), times[keep[rows[0]]],
+                      rotations[rows][:, keep[rows[0]]]) for rows in groups.values()]
 
 
 def solve_plans(plans: Sequence[Plan], body: BodyModel,
