@@ -28,8 +28,13 @@ from slcompile.errors import Span
 HELLO = "AS14c20S27106M518x529S14c20481x471S27106503x489"
 SLICE = 240
 CHUNK = ("--chunk-entries", "64")
-"""The slice in 4 tasks (the default chunk would make it one), so that --jobs 2 shares them,
-SIGTERM stops a run part-way and --resume keeps whole tasks."""
+"""The slice in 4 tasks (the default chunk would make it one), so that --jobs 2 shares them
+and --resume keeps whole tasks."""
+STOP_CHUNK = ("--chunk-entries", "80")
+"""The slice in 3 tasks for the run stopped part-way: the two workers finish the first two at
+about the same time (160 outputs, past the 140 the test waits for) and the third, a whole
+task, is still being solved when SIGTERM comes (with 4 tasks of 64 the outputs passed 140
+only as the last task was finishing: at 700 entries a second a run could end first)."""
 CORRUPT = f"""<?xml version="1.0" encoding="UTF-8"?>
 <spml root="x" type="sgn" puddle="4">
 <entry id="1"><term>{HELLO}</term><term>hello</term></entry>
@@ -116,13 +121,13 @@ def test_sigterm_part_way_then_resume_gives_the_clean_bytes(clean_run, dev_slice
     out = tmp_path / "out"
     report = tmp_path / "report.jsonl"
     command = [sys.executable, "-m", "slcompile", "batch", str(dev_slice), "-o", str(out),
-               "--jobs", "2", *CHUNK, "--report", str(report)]
+               "--jobs", "2", *STOP_CHUNK, "--report", str(report)]
     process = subprocess.Popen(command, env={**os.environ, "PYTHONPATH": str(REPO)},
                                stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and process.poll() is None and \
             len(list(out.glob("0*.glb"))) < 140:
-        time.sleep(0.05)
+        time.sleep(0.01)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 128 + signal.SIGTERM, stderr
@@ -136,7 +141,7 @@ def test_sigterm_part_way_then_resume_gives_the_clean_bytes(clean_run, dev_slice
         assert outputs(out)[name] == (clean_run[0] / name).read_bytes()
 
     (out / ".00001-test-zero.glb.part").write_bytes(b"half a file")  # as SIGKILL leaves it
-    done = batch(str(dev_slice), "-o", str(out), "--jobs", "2", "--resume", *CHUNK,
+    done = batch(str(dev_slice), "-o", str(out), "--jobs", "2", "--resume", *STOP_CHUNK,
                  "--report", str(report))
     assert done.returncode == 1, done.stderr
     assert outputs(out) == outputs(clean_run[0])
