@@ -124,8 +124,10 @@ def compile_to_file(documents: Sequence[Document], out: BinaryIO, *, avatar: Ava
     document, blob, index = head(avatar.skeleton, mesh=avatar.mesh if mesh else None,
                                  morphs=avatar.morphs if mesh else ())
     with GltfWriter(document, blob, index, spool=True) as writer:
+        # each clip made ready for the file where it is solved (so with --jobs, in the
+        # worker processes): far fewer bytes to send back than its keys
         compiled = compile_documents(documents, body_model(avatar), options,
-                                     on_clip=writer.add)
+                                     on_clip=writer.add_staged, prepare=writer.stager())
         size = writer.write(out, fmt) if writer.clips else 0
         return Output(None, compiled.per_document, compiled.failed, writer.clips, size)
 

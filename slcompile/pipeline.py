@@ -4,12 +4,13 @@ through resolve and solve for ``compile`` (the caller emits the clips)."""
 from __future__ import annotations
 
 import copyreg
+import gc
 import multiprocessing
 from collections import deque
 from concurrent.futures import ProcessPoolExecutor
 from types import MappingProxyType
 from dataclasses import dataclass
-from typing import Callable, Iterator, NamedTuple, Sequence
+from typing import Any, Callable, Iterator, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.analyse import analyse
@@ -68,9 +69,13 @@ TEXT_FORMATS = frozenset({"fsw", "swu"})
 """Input formats that hold running text: several signs there make a sentence."""
 PART_ENTRIES = BATCH
 """Entries compiled together (a worker's share of work at a time; what is held at once): one
-solver batch, so the signs solved together never depend on ``--jobs``."""
+solver batch.  A sign's clip does not depend on the signs solved with it
+(tests/test_compile_independent.py), so neither do the bytes on how the work is cut."""
 AHEAD = 2
 """Parts under way per worker process."""
+TAIL_CUTS = 4
+"""With worker processes, the last part of each is cut in this many: a worker that is done
+takes a small part while the others end theirs, rather than waiting for a whole one."""
 
 
 @dataclass(frozen=True)
@@ -114,7 +119,8 @@ class _Part(NamedTuple):
 class _Done(NamedTuple):
     document: int
     diagnostics: tuple[Diagnostic, ...]
-    clips: tuple[Clip, ...]
+    clips: tuple  # the clips, or what ``prepare`` made of them
+    names: tuple[str, ...]
     signs: tuple[SolvedSign, ...]
     pauses: tuple[float, ...]
     failed: tuple[str, ...]
@@ -123,13 +129,16 @@ class _Done(NamedTuple):
 def compile_documents(documents: Sequence[Document], body: BodyModel,
                       options: CompileOptions = CompileOptions(),
                       keyframes: SignKeyframes | None = None, *,
-                      on_clip: Callable[[Clip], None] | None = None) -> Compiled:
+                      on_clip: Callable[[Any], None] | None = None,
+                      prepare: Callable[[Clip], Any] | None = None) -> Compiled:
     """Compile the signs of ``documents`` (in order) into clips on ``body``; with
     ``options.jobs`` > 1 the entries are shared among that many worker processes (the result
     is the same, byte for byte).  With ``on_clip``, each clip goes to it as soon as it is made
     (in order, the ``sentence`` last) and is not kept (``clips`` is then empty): the work is
     done ``PART_ENTRIES`` entries at a time, so memory stays flat in the number of signs
-    (except for the signs of a text, which its sentence needs)."""
+    (except for the signs of a text, which its sentence needs).  With ``prepare`` (picklable),
+    each clip is replaced by ``prepare(clip)`` where it is made (in the worker process: what
+    comes back may be cheaper to send than the clip) before it is taken or kept."""
     keyframes = keyframes if keyframes is not None else load_keyframes()
     kept: list[Clip] = []
     take = on_clip if on_clip is not None else kept.append
@@ -141,10 +150,10 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
     failed: list[str] = []
     taken: set[str] = set()
     for result in _results(_parts(documents), body, options, keyframes,
-                           for_sentence):
+                           for_sentence, prepare):
         per_document[result.document].extend(result.diagnostics)
+        taken.update(result.names)
         for clip in result.clips:
-            taken.add(clip.name)
             take(clip)
         if for_sentence:
             solved.extend(result.signs)
@@ -154,28 +163,41 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
         found.sort(key=lambda d: (d.entry or 0, d.span.start if d.span else -1))
     if for_sentence and len(solved) > 1:
         motion = MotionOptions(fps=options.fps, speed=options.speed)
-        take(sentence_clip(unique_name("sentence", taken), solved, gaps, body, motion))
+        sentence = sentence_clip(unique_name("sentence", taken), solved, gaps, body, motion)
+        take(prepare(sentence) if prepare is not None else sentence)
     return Compiled(tuple(kept), tuple(tuple(f) for f in per_document), tuple(failed))
 
 
 def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
-             keyframes: SignKeyframes, for_sentence: bool) -> Iterator[_Done]:
+             keyframes: SignKeyframes, for_sentence: bool,
+             prepare: Callable[[Clip], Any] | None) -> Iterator[_Done]:
     """Each part compiled, in order: here, or by ``options.jobs`` worker processes with at
     most ``AHEAD`` parts per worker under way (so results never pile up)."""
     if options.jobs <= 1 or len(parts) <= 1:
         for part in parts:
-            yield _compile_part(part, body.skeleton, options, for_sentence, keyframes, body)
+            yield _compile_part(part, body.skeleton, options, for_sentence, prepare,
+                                keyframes, body)
         return
+    parts = _finer_tail(parts, options.jobs)
     context = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context,
-                             initializer=_start_worker, initargs=(body.skeleton,)) as pool:
-        pending: deque = deque()
-        for part in parts:
-            pending.append(pool.submit(_compile_part, part, None, options, for_sentence))
-            if len(pending) >= AHEAD * options.jobs:
+    # What exists now (the documents above all) is kept out of the garbage collector's
+    # passes while the workers run, here and in the forked workers (where a pass would also
+    # copy every page it touches): Python's advice for fork, gc.freeze.  Results coming back
+    # are then unpickled without passes over the documents (5x faster).
+    gc.freeze()
+    try:
+        with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context,
+                                 initializer=_start_worker, initargs=(body.skeleton,)) as pool:
+            pending: deque = deque()
+            for part in parts:
+                pending.append(pool.submit(_compile_part, part, None, options, for_sentence,
+                                           prepare))
+                if len(pending) >= AHEAD * options.jobs:
+                    yield pending.popleft().result()
+            while pending:
                 yield pending.popleft().result()
-        while pending:
-            yield pending.popleft().result()
+    finally:
+        gc.unfreeze()
 
 
 _WORKER: dict[str, object] = {}
@@ -186,6 +208,18 @@ _WORKER: dict[str, object] = {}
 def _start_worker(skeleton) -> None:
     _WORKER["body"] = BodyModel(skeleton)
     _WORKER["keyframes"] = load_keyframes()
+    gc.freeze()  # these are kept for the worker's life too
+
+
+def _finer_tail(parts: list[_Part], jobs: int) -> list[_Part]:
+    """``parts`` with the last ``jobs`` of them cut in ``TAIL_CUTS`` each (the same entries,
+    in the same order)."""
+    cut = []
+    for part in parts[-jobs:]:
+        size = max(1, -(-len(part.entries) // TAIL_CUTS))
+        cut.extend(part._replace(entries=part.entries[start:start + size])
+                   for start in range(0, max(1, len(part.entries)), size))
+    return parts[:-jobs] + cut if cut else parts
 
 
 def _parts(documents: Sequence[Document]) -> list[_Part]:
@@ -209,6 +243,7 @@ def _parts(documents: Sequence[Document]) -> list[_Part]:
 
 
 def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: bool,
+                  prepare: Callable[[Clip], Any] | None = None,
                   keyframes: SignKeyframes | None = None,
                   body: BodyModel | None = None) -> _Done:
     """Check, resolve and solve one slice of entries (in a worker process or in this one);
@@ -242,8 +277,11 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
             pause = 0.0
     signs = solve_plans(plans, body, MotionOptions(fps=options.fps, speed=options.speed))
     clips = tuple(sign.clip() for sign in signs)
-    return _Done(part.document, tuple(found), clips, tuple(signs) if for_sentence else (),
-                 tuple(pauses), tuple(failed))
+    names = tuple(clip.name for clip in clips)
+    if prepare is not None:
+        clips = tuple(prepare(clip) for clip in clips)
+    return _Done(part.document, tuple(found), clips, names,
+                 tuple(signs) if for_sentence else (), tuple(pauses), tuple(failed))
 
 
 def _name(entry: Entry, number: int) -> str:

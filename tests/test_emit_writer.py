@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import pickle
 
 import numpy as np
 import pytest
@@ -41,17 +42,18 @@ def test_spooled_bytes_equal_the_in_memory_file(with_mesh, count):
 
 def _keyed_clip() -> Clip:
     """Joint keys whose rows flip hemisphere (and start in either), beside a track of another
-    length, under a name JSON must escape."""
+    length, under a name JSON must escape (and ``%``, which the staged text doubles)."""
     rng = np.random.default_rng(7)
     rotations = rng.normal(size=(3, 6, 4))
     rotations /= np.linalg.norm(rotations, axis=-1, keepdims=True)
     rotations[1, 0] *= -1
-    return Clip('a "quoted" \\ näme', (
+    return Clip('a "quoted" \\ näme at 100%d%%', (
         JointKeys(("r_shoulder", "r_elbow", "r_wrist"), np.linspace(0, 1, 6), rotations),
         Track("l_wrist", (0.0, 0.5), ((1.0, 0.0, 0.0, 0.0), (-1.0, 0.0, 0.0, 0.0))),
         JointKeys(("HumanoidRoot",), np.array([0.0, 2.0]), np.ones((1, 2, 3)),
                   path="translation"),
-    ), {"source": "M1", "segments": [], "clamped": 0, "note": ["é", {"b": 1, "a": None}]})
+    ), {"source": "M1", "segments": [], "clamped": 0,
+        "note": ["é %s", {"b": 1, "a": None}]})
 
 
 @pytest.mark.parametrize("fmt", ["glb", "gltf"])
@@ -66,6 +68,7 @@ def test_each_row_of_joint_keys_keeps_its_first_key_and_then_one_hemisphere():
     clip = _keyed_clip()
     document, blob = read_glb(emit_gltf(SKELETON, [clip]).glb())
     (animation,) = document["animations"]
+    assert animation["name"] == clip.name and animation["extras"]["note"][0] == "é %s"
     outputs = {(document["nodes"][c["target"]["node"]]["name"], c["target"]["path"]):
                accessor(document, blob, animation["samplers"][c["sampler"]]["output"])
                for c in animation["channels"]}
@@ -114,3 +117,19 @@ def test_members_serialised_before_give_the_same_text():
     changed = {**document, "nodes": [dict(n, name="x") for n in document["nodes"]]}
     assert writer_module.json_text_spliced(changed, known) == \
         writer_module.json_text(changed)
+
+
+def test_a_clip_staged_elsewhere_and_pickled_is_written_as_the_clip():
+    """What a worker process sends back (the writer's stager's result, through pickle) adds
+    the very bytes that adding the clip does, arrays shared with the clips before it."""
+    clips = [_keyed_clip(), *CLIPS, dataclasses.replace(CLIPS[0], name="again")]
+    document, blob, index = head(SKELETON)
+    direct, staged = GltfWriter(document, blob, index), GltfWriter(document, blob, index)
+    stager = pickle.loads(pickle.dumps(staged.stager()))
+    for clip in clips:
+        direct.add(clip)
+        staged.add_staged(pickle.loads(pickle.dumps(stager(clip))))
+    assert json.dumps(direct.result()[0]) == json.dumps(staged.result()[0])
+    assert direct.result()[1] == staged.result()[1]
+    with pytest.raises(ClipError, match="used twice"):
+        staged.add_staged(stager(clips[0]))

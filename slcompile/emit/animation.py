@@ -1,18 +1,23 @@
-"""One clip as a glTF animation: its samplers, channels and the arrays they read.
+"""One clip as a glTF animation, made ready for a writer: :func:`staged_animation`.
 
 Owns how a :class:`~slcompile.ir.pose.Clip` is written (the contract's rules): a sampler and
 a channel per joint, channels in skeleton order (translation before rotation), identical time
 arrays shared, rotations as unit (x, y, z, w) with each key in the hemisphere of the one
 before, the clip's ``extras`` as JSON with sorted keys.  The arrays of all the clip's
 tracks are converted together (a clip has a few dozen small arrays: numpy calls per array
-would cost more than the work) and go, one accessor's bytes at a time, through a ``stage``
-callable (the writer's: it stores them and returns accessor indices).  The result, an
-:class:`Animation`, becomes a JSON object (:meth:`Animation.as_json`) or straight its text
-(:meth:`Animation.json_text`, for a file spooled to disk).
+would cost more than the work).
+
+The result, a :class:`StagedAnimation`, holds everything of the animation that does not
+depend on the rest of the file: its arrays' float32 bytes with a digest each (for sharing)
+and its JSON text with a ``%d`` where each accessor index goes.  It is made where the clip
+is solved (a worker process: it is a few bytes objects, quick to send back) and a writer
+(:class:`~slcompile.emit.writer.GltfWriter`) only places it in the file.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 from collections.abc import Mapping
 from typing import Any, Callable, Iterator, NamedTuple, Optional
 
@@ -28,10 +33,30 @@ _ACCESSOR_TYPE = {"translation": "VEC3", "rotation": "VEC4"}
 _FLOAT_BYTES = 4
 
 Bounds = Optional[tuple[list[float], list[float]]]
-Stage = Callable[[bytes, int, str, str, Bounds], int]
-"""``stage(data, count, accessor_type, view, bounds) -> accessor index``: ``data`` is the
-accessor's float32 little-endian bytes (``count`` elements), ``bounds`` its ``min`` and
-``max`` (or None for none)."""
+
+
+class StagedAnimation(NamedTuple):
+    """A clip's glTF animation before it has a place in a file: ``arrays`` (each distinct
+    array of the clip once, in the order they are first used; their float32 little-endian
+    bytes one after another in ``data``), and the animation object's JSON ``text`` (compact,
+    sorted keys, every other ``%`` doubled) with a ``%d`` for each accessor index, array
+    ``slots[i]``'s going in the i-th.  Made for one skeleton's nodes (``index``).
+
+    Each array is a plain tuple ``(key, view, accessor_type, end, count, bounds)`` (tens of
+    thousands a worker sends back: a class's instances would cost far more to unpickle):
+    ``key`` is a digest of its view, type, whether it has bounds and bytes (equal arrays,
+    equal keys), its bytes end at ``end`` in ``data`` and start where the one before ends,
+    ``count`` elements, ``bounds`` its ``min`` and ``max`` or None."""
+
+    name: str
+    data: bytes
+    arrays: tuple[tuple[bytes, str, str, int, int, Bounds], ...]
+    text: str
+    slots: tuple[int, ...]
+
+    def text_with(self, accessors: list[int]) -> str:
+        """The animation's JSON text with array i's accessor index ``accessors[i]``."""
+        return self.text % tuple([accessors[slot] for slot in self.slots])
 
 
 class _Keys(NamedTuple):
@@ -43,53 +68,16 @@ class _Keys(NamedTuple):
     values: np.ndarray
 
 
-class Channel(NamedTuple):
-    """A channel and its sampler: ``node``'s ``path`` keyed at the times of accessor
-    ``input`` to the values of accessor ``output``."""
-
-    node: int
-    path: str
-    input: int
-    output: int
-    interpolation: str
-
-
-class Animation(NamedTuple):
-    """A glTF animation: its channels in the order written, each with its own sampler, and
-    the clip's (frozen) ``extras``."""
-
-    name: str
-    channels: tuple[Channel, ...]
-    extras: Mapping[str, Any]
-
-    def as_json(self) -> dict:
-        """The glTF animation object."""
-        return {"name": self.name,
-                "samplers": [{"input": c.input, "output": c.output,
-                              "interpolation": c.interpolation} for c in self.channels],
-                "channels": [{"sampler": i, "target": {"node": c.node, "path": c.path}}
-                             for i, c in enumerate(self.channels)],
-                "extras": thaw(self.extras)}
-
-    def json_text(self, text_of: Callable[[Any], str]) -> str:
-        """``text_of(self.as_json())`` (``text_of`` being the writer's JSON form: compact,
-        sorted keys), with the samplers and channels written directly: a dictionary has
-        hundreds of thousands of them, and this is several times faster than the json module.
-        Paths and interpolations are from fixed sets of plain words (no escaping)."""
-        channels = ",".join([_CHANNEL_TEXT % (i, c.node, c.path)
-                             for i, c in enumerate(self.channels)])
-        samplers = ",".join([_SAMPLER_TEXT % (c.input, c.interpolation, c.output)
-                             for c in self.channels])
-        return (f'{{"channels":[{channels}],"extras":{text_of(self.extras)},'
-                f'"name":{text_of(self.name)},"samplers":[{samplers}]}}')
-
-
 _CHANNEL_TEXT = '{"sampler":%d,"target":{"node":%d,"path":"%s"}}'
-_SAMPLER_TEXT = '{"input":%d,"interpolation":"%s","output":%d}'
+_SAMPLER_TEXT = '{"input":%%d,"interpolation":"%s","output":%%d}'
 
 
-def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> Animation:
-    """The glTF animation of ``clip`` over nodes ``index`` (joint name -> node)."""
+def staged_animation(clip: Clip, index: Mapping[str, int],
+                     text_of: Callable[[Any], str]) -> StagedAnimation:
+    """The animation of ``clip`` over nodes ``index`` (joint name -> node), its JSON written
+    by ``text_of`` (the writer's form: compact, sorted keys) where it is not written directly
+    (samplers and channels: a dictionary has hundreds of thousands, and this is several times
+    faster than the json module; paths and interpolations are plain words)."""
     tracks = [_keys(track) for track in clip.tracks]
     for keys in tracks:
         unknown = sorted(set(keys.joints) - index.keys())
@@ -99,17 +87,47 @@ def animation_of(clip: Clip, index: Mapping[str, int], stage: Stage) -> Animatio
     rows = {path: _rows(_stored(path, [k.values for k in tracks if k.path == path]),
                         [k for k in tracks if k.path == path])
             for path in _PATH_ORDER}
-    channels = []
+    pieces: list[bytes] = []
+    arrays: list[tuple] = []
+    numbers: dict[bytes, int] = {}
+    size = 0
+
+    def stage(data: bytes, count: int, accessor_type: str, view: str, bounds: Bounds) -> int:
+        nonlocal size
+        digest = _tagged(view, accessor_type, bounds is not None).copy()
+        digest.update(data)
+        key = digest.digest()
+        number = numbers.get(key)
+        if number is None:
+            number = numbers[key] = len(arrays)
+            pieces.append(data)
+            size += len(data)
+            arrays.append((key, view, accessor_type, size, count, bounds))
+        return number
+
+    channels = []  # (node, path order, path, input array, output array, interpolation)
     for track, keys, (data, first, last) in zip(clip.tracks, tracks, times):
         count = len(keys.times)
-        times_accessor = stage(data, count, "SCALAR", INPUT_VIEW, ([first], [last]))
+        times_array = stage(data, count, "SCALAR", INPUT_VIEW, ([first], [last]))
         for joint in keys.joints:
             output = stage(next(rows[keys.path]), count, _ACCESSOR_TYPE[keys.path],
                            OUTPUT_VIEW, None)
-            channels.append(Channel(index[joint], keys.path, times_accessor, output,
-                                    track.interpolation))
-    channels.sort(key=lambda c: (c.node, _PATH_ORDER[c.path]))
-    return Animation(clip.name, tuple(channels), clip.extras)
+            channels.append((index[joint], _PATH_ORDER[keys.path], keys.path, times_array,
+                             output, track.interpolation))
+    channels.sort(key=lambda c: c[:2])
+    channel_text = ",".join([_CHANNEL_TEXT % (i, c[0], c[2]) for i, c in enumerate(channels)])
+    sampler_text = ",".join([_SAMPLER_TEXT % c[5] for c in channels])
+    text = (f'{{"channels":[{channel_text}],'
+            f'"extras":{text_of(clip.extras).replace("%", "%%")},'
+            f'"name":{text_of(clip.name).replace("%", "%%")},"samplers":[{sampler_text}]}}')
+    slots = tuple([number for c in channels for number in (c[3], c[4])])
+    return StagedAnimation(clip.name, b"".join(pieces), tuple(arrays), text, slots)
+
+
+@functools.cache
+def _tagged(view: str, accessor_type: str, bounded: bool):
+    """A digest begun with what, besides its bytes, makes an array the same as another."""
+    return hashlib.blake2b(f"{view} {accessor_type} {bounded};".encode(), digest_size=16)
 
 
 def _keys(track) -> _Keys:
@@ -158,15 +176,3 @@ def _rows(data: bytes, tracks: list[_Keys]) -> Iterator[bytes]:
         for _ in keys.joints:
             yield data[offset:offset + size]
             offset += size
-
-
-def thaw(value: Any) -> Any:
-    """Frozen JSON data (see :func:`slcompile.ir.pose.freeze_json`) as dicts with sorted keys
-    and lists."""
-    if isinstance(value, (str, int, float)) or value is None:  # most values: leaves
-        return value
-    if isinstance(value, tuple):
-        return [thaw(v) for v in value]
-    if isinstance(value, Mapping):
-        return {key: thaw(value[key]) for key in sorted(value)}
-    return value

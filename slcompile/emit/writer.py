@@ -19,7 +19,7 @@ the rest of the writer), so that memory stays flat however many clips a file hol
 from __future__ import annotations
 
 import base64
-import hashlib
+import functools
 import io
 import json
 import struct
@@ -28,7 +28,8 @@ from collections.abc import Callable, Mapping
 from types import MappingProxyType
 from typing import Any, BinaryIO
 
-from slcompile.emit.animation import INPUT_VIEW, OUTPUT_VIEW, Bounds, animation_of
+from slcompile.emit.animation import (INPUT_VIEW, OUTPUT_VIEW, StagedAnimation,
+                                      staged_animation)
 from slcompile.emit.buffers import ALIGNMENT, FLOAT
 from slcompile.ir.pose import Clip, ClipError
 
@@ -146,9 +147,9 @@ class GltfWriter:
         self._view_number = {INPUT_VIEW: len(document["bufferViews"]),
                              OUTPUT_VIEW: len(document["bufferViews"]) + 1}
         self._accessors = _Items(spool, accessor_text)
-        self._animations = _Items(spool, lambda animation: animation.json_text(json_text))
+        self._animations = _Items(spool, str)
         self._first = len(document["accessors"])
-        self._recent: dict[tuple, int] = {}
+        self._recent: dict[bytes, int] = {}
         self._names: set[str] = set()
 
     def __enter__(self) -> GltfWriter:
@@ -164,47 +165,57 @@ class GltfWriter:
     def add(self, clip: Clip) -> None:
         """Append one clip (ClipError for a name used before or a joint the skeleton lacks;
         then nothing of it is written)."""
-        if clip.name in self._names:
-            raise ClipError(f"clip name {clip.name!r} is used twice; names must be unique")
-        staged: list[tuple[str, bytes, dict]] = []
-        staged_keys: dict[tuple, int] = {}
+        self.add_staged(staged_animation(clip, self._index, json_text))
+
+    def stager(self) -> Callable[[Clip], StagedAnimation]:
+        """What makes a clip ready for :meth:`add_staged` (a picklable callable: it may run
+        in another process, where the clip is solved)."""
+        return functools.partial(staged_animation, index=dict(self._index), text_of=json_text)
+
+    def add_staged(self, staged: StagedAnimation) -> None:
+        """Append one clip made ready by :meth:`stager` (ClipError for a name used before;
+        then nothing of it is written): its arrays that are not among the recent ones go to
+        the end of their views, each with a new accessor."""
+        if staged.name in self._names:
+            raise ClipError(f"clip name {staged.name!r} is used twice; names must be unique")
         recent = self._recent
         sizes = {view: store.size for view, store in self._views.items()}
+        pieces: dict[str, list] = {view: [] for view in self._views}
+        accessors: list[dict] = []
+        numbers: list[int] = []
         first_number = self._first + self._accessors.count
-
-        def stage(data: bytes, count: int, accessor_type: str, view: str, bounds: Bounds
-                  ) -> int:
-            key = (view, accessor_type, bounds is not None,
-                   hashlib.blake2b(data, digest_size=16).digest())
-            found = staged_keys.get(key)
-            if found is None:
-                found = recent.get(key)
-            if found is not None:
-                return found
-            accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
-                        "componentType": FLOAT, "count": count, "type": accessor_type}
-            if bounds is not None:
-                accessor["min"], accessor["max"] = bounds
-            padded = data if not len(data) % ALIGNMENT else \
-                data + b"\0" * (-len(data) % ALIGNMENT)
-            sizes[view] += len(padded)
-            number = first_number + len(staged)
-            staged.append((view, padded, accessor))
-            staged_keys[key] = number
-            return number
-
-        animation = animation_of(clip, self._index, stage)
+        data = memoryview(staged.data)
+        start = 0
+        for key, view, accessor_type, end, count, bounds in staged.arrays:
+            number = recent.get(key)
+            if number is None:
+                accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
+                            "componentType": FLOAT, "count": count, "type": accessor_type}
+                if bounds is not None:
+                    accessor["min"], accessor["max"] = bounds
+                size = end - start
+                pieces[view].append(data[start:end])
+                if size % ALIGNMENT:
+                    pieces[view].append(b"\0" * (-size % ALIGNMENT))
+                sizes[view] += size + (-size % ALIGNMENT)
+                number = first_number + len(accessors)
+                accessors.append(accessor)
+            numbers.append(number)
+            start = end
         for view, store in self._views.items():
-            store.append(b"".join([padded for at, padded, _ in staged if at == view]))
-        self._accessors.extend([accessor for _, _, accessor in staged])
+            store.append(b"".join(pieces[view]))
+        self._accessors.extend(accessors)
         # the new arrays are remembered, the oldest forgotten past RECENT_ARRAYS (none of the
         # new ones: a clip has far fewer)
-        recent.update(staged_keys)
+        for array, number in zip(staged.arrays, numbers):
+            if number >= first_number:
+                recent[array[0]] = number
         for _ in range(len(recent) - RECENT_ARRAYS):
             del recent[next(iter(recent))]
-        self._animations.extend([animation.as_json() if self._animations.objects is not None
-                                 else animation])
-        self._names.add(clip.name)
+        text = staged.text_with(numbers)
+        self._animations.extend([json.loads(text) if self._animations.objects is not None
+                                 else text])
+        self._names.add(staged.name)
 
     # --- the finished file -------------------------------------------------------------
 
