@@ -103,7 +103,7 @@ def test_a_refused_clip_leaves_nothing_behind():
     with pytest.raises(ClipError, match="used twice"):
         writer.add(CLIPS[0])
     after = writer.result()
-    assert json.dumps(before[0]) == json.dumps(after[0]) and before[1] == after[1]
+    assert json.dumps(before[0]) == json.dumps(after[0]) and before[1:] == after[1:]
 
 
 def test_members_serialised_before_give_the_same_text():

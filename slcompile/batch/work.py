@@ -351,7 +351,8 @@ def _skeleton_file(job: Job, clips: Sequence[Clip]) -> GltfOutput:
     writer = GltfWriter(*memo["skeleton_head"])
     for clip in clips:
         writer.add(clip)
-    return GltfOutput(*writer.result(), known=memo["skeleton_json"])
+    document, blob, known = writer.result()
+    return GltfOutput(document, blob, {**known, **memo["skeleton_json"]})
 
 
 def _glb(gltf: GltfOutput, stamp: dict) -> bytes:

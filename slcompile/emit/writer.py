@@ -5,15 +5,18 @@ Owns the animation part of the file's layout and its serialisation.  The writer 
 :func:`slcompile.emit.gltf.emit_gltf` builds) and appends each clip's arrays to two shared
 bufferViews after it, ``animation-input`` (times) and ``animation-output`` (values), and its
 accessors and animation object to the document.  Identical arrays among the last
-``RECENT_ARRAYS`` written share one accessor.
+``RECENT_ARRAYS`` written share one accessor.  A clip comes as it is (:meth:`add`) or made
+ready for the file where it was solved (:meth:`add_staged`, with :meth:`stager`'s
+:func:`~slcompile.emit.animation.staged_animation`: the animation's JSON text but for its
+accessor indices).
 
-With ``spool=True`` the arrays and the JSON of accessors and animations go to temporary files
-as they are made (their text written directly, :func:`accessor_text` and
-:meth:`~slcompile.emit.animation.Animation.json_text`: the json module would cost more than
-the rest of the writer), so that memory stays flat however many clips a file holds;
-:meth:`write` then streams the .glb (or .gltf) out.  Without it they are kept in memory for
-:meth:`result`.  Both give the same bytes: the JSON is compact with sorted keys (as
-:func:`json_text` writes it) and the pieces are spliced into it in the same order.
+The accessors' and animations' JSON is kept as text, written directly (:func:`accessor_text`
+and the staged animations: the json module would cost more than the rest of the writer).
+With ``spool=True`` it goes, with the arrays, to temporary files as it is made, so that
+memory stays flat however many clips a file holds; :meth:`write` then streams the .glb (or
+.gltf) out.  Without it everything is kept in memory for :meth:`result`.  Both give the same
+bytes: the JSON is compact with sorted keys (as :func:`json_text` writes it) and the pieces
+are spliced into it in the same order.
 """
 
 from __future__ import annotations
@@ -108,28 +111,27 @@ class _Store:
 
 
 class _Items:
-    """JSON objects of one top-level array: kept as objects, or as comma-joined text on disk
-    (each item's ``json_text``, as ``text_of`` gives it)."""
+    """The JSON objects of one top-level array as their comma-joined text (each item's
+    ``json_text``, as ``text_of`` gives it), in memory or on disk."""
 
     def __init__(self, spool: bool, text_of: Callable[[Any], str]) -> None:
-        self.objects: list[dict] | None = None if spool else []
-        self.text = _Store(True) if spool else None
+        self.text = _Store(spool)
         self.text_of = text_of
         self.count = 0
 
     def extend(self, items: list) -> None:
         if not items:
             return
-        if self.objects is not None:
-            self.objects.extend(items)
-        else:
-            self.text.append(((b"," if self.count else b"")
-                              + ",".join([self.text_of(item) for item in items]).encode()))
+        self.text.append(((b"," if self.count else b"")
+                          + ",".join([self.text_of(item) for item in items]).encode()))
         self.count += len(items)
 
+    def value(self) -> str:
+        """The text so far (of a writer in memory)."""
+        return self.text.file.getvalue().decode()
+
     def close(self) -> None:
-        if self.text is not None:
-            self.text.close()
+        self.text.close()
 
 
 class GltfWriter:
@@ -149,6 +151,7 @@ class GltfWriter:
         self._accessors = _Items(spool, accessor_text)
         self._animations = _Items(spool, str)
         self._first = len(document["accessors"])
+        self._spool = spool
         self._recent: dict[bytes, int] = {}
         self._names: set[str] = set()
 
@@ -213,8 +216,7 @@ class GltfWriter:
         for _ in range(len(recent) - RECENT_ARRAYS):
             del recent[next(iter(recent))]
         text = staged.text_with(numbers)
-        self._animations.extend([json.loads(text) if self._animations.objects is not None
-                                 else text])
+        self._animations.extend([text])
         self._names.add(staged.name)
 
     # --- the finished file -------------------------------------------------------------
@@ -237,14 +239,24 @@ class GltfWriter:
     def _length(self) -> int:
         return len(self._blob) + sum(store.size for store in self._views.values())
 
-    def result(self) -> tuple[dict, bytes]:
-        """The whole document (without ``buffers``) and buffer, in memory (not spooled)."""
-        if self._accessors.objects is None:
+    def result(self) -> tuple[dict, bytes, dict[str, tuple[Any, str]]]:
+        """The whole document (without ``buffers``), buffer and the text of its accessors
+        and animations (as :func:`json_text_spliced` takes it: the file is written without
+        serialising them again), in memory (not spooled)."""
+        if self._spool:
             raise ValueError("a spooled writer has no result in memory; use write()")
-        document = self._document(list(self._head["accessors"]) + self._accessors.objects,
-                                  list(self._animations.objects))
+        known: dict[str, tuple[Any, str]] = {}
+        for key, text in (("accessors", self._accessors_text(self._accessors.value())),
+                          ("animations", f"[{self._animations.value()}]")):
+            known[key] = (json.loads(text), text)
+        document = self._document(known["accessors"][0], known["animations"][0])
         blob = self._blob + b"".join(store.file.getvalue() for store in self._views.values())
-        return document, blob
+        return document, blob, known
+
+    def _accessors_text(self, added: str) -> str:
+        """The accessors' JSON text: the head's, then ``added`` (the writer's)."""
+        head = ",".join(json_text(a) for a in self._head["accessors"])
+        return f"[{head}{',' if head and added else ''}{added}]"
 
     def write(self, out: BinaryIO, fmt: str = "glb") -> int:
         """Write the file to ``out`` as .glb or (``fmt="gltf"``) .gltf text with the buffer as
@@ -257,7 +269,6 @@ class GltfWriter:
             raise ValueError("fmt must be glb or gltf")
         frame = json_text({**self._document(marks["accessors"], marks["animations"]),
                            "buffers": [buffer]})
-        head_accessors = ",".join(json_text(a) for a in self._head["accessors"])
         pieces: list[bytes | _Store | tuple] = []
         rest = frame
         for name in ("accessors", "animations", "uri"):
@@ -267,13 +278,14 @@ class GltfWriter:
             before, rest = rest.split(mark, 1)
             pieces.append(before.encode())
             if name == "accessors":
-                joiner = "," if head_accessors and self._accessors.count else ""
-                pieces.append(("[" + head_accessors + joiner).encode())
-                pieces.append(self._text_of(self._accessors))
+                head = self._accessors_text("")
+                joiner = "," if len(head) > 2 and self._accessors.count else ""
+                pieces.append((head[:-1] + joiner).encode())
+                pieces.append(self._accessors.text)
                 pieces.append(b"]")
             elif name == "animations":
                 pieces.append(b"[")
-                pieces.append(self._text_of(self._animations))
+                pieces.append(self._animations.text)
                 pieces.append(b"]")
             else:
                 pieces.append(b'"' + DATA_URI.encode())
@@ -299,11 +311,6 @@ class GltfWriter:
         for store in self._views.values():
             store.copy_to(out)
         return total
-
-    def _text_of(self, items: _Items):
-        if items.objects is not None:
-            return ",".join(json_text(item) for item in items.objects).encode()
-        return items.text
 
     def _put(self, out: BinaryIO, piece) -> None:
         if isinstance(piece, bytes):
