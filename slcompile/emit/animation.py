@@ -24,6 +24,7 @@ from typing import Any, Callable, Iterator, NamedTuple, Optional
 import numpy as np
 
 from slcompile import native
+from slcompile.emit.buffers import FLOAT
 from slcompile.ir.pose import Clip, ClipError, JointKeys, TranslationTrack
 
 INPUT_VIEW = "animation-input"
@@ -42,15 +43,16 @@ class StagedAnimation(NamedTuple):
     sorted keys, every other ``%`` doubled) with a ``%d`` for each accessor index, array
     ``slots[i]``'s going in the i-th.  Made for one skeleton's nodes (``index``).
 
-    Each array is a plain tuple ``(key, view, accessor_type, end, count, bounds)`` (tens of
-    thousands a worker sends back: a class's instances would cost far more to unpickle):
-    ``key`` is a digest of its view, type, whether it has bounds and bytes (equal arrays,
-    equal keys), its bytes end at ``end`` in ``data`` and start where the one before ends,
-    ``count`` elements, ``bounds`` its ``min`` and ``max`` or None."""
+    Each array is a plain tuple ``(key, view, end, accessor)`` (tens of thousands a worker
+    sends back: a class's instances would cost far more to unpickle): ``key`` is a digest of
+    its view, type, whether it has bounds and bytes (equal arrays, equal keys), its bytes end
+    at ``end`` in ``data`` and start where the one before ends, and ``accessor`` is its
+    accessor's JSON text with a ``%d`` for the bufferView's index and one for the offset in
+    it."""
 
     name: str
     data: bytes
-    arrays: tuple[tuple[bytes, str, str, int, int, Bounds], ...]
+    arrays: tuple[tuple[bytes, str, int, str], ...]
     text: str
     slots: tuple[int, ...]
 
@@ -80,8 +82,8 @@ def staged_animation(clip: Clip, index: Mapping[str, int],
     faster than the json module; paths and interpolations are plain words)."""
     tracks = [_keys(track) for track in clip.tracks]
     for keys in tracks:
-        unknown = sorted(set(keys.joints) - index.keys())
-        if unknown:
+        if not index.keys() >= set(keys.joints):
+            unknown = sorted(set(keys.joints) - index.keys())
             raise ClipError(f"clip {clip.name!r}: the skeleton has no joint(s) {unknown}")
     times = _times_f32(clip, tracks)
     rows = {path: _rows(_stored(path, [k.values for k in tracks if k.path == path]),
@@ -102,7 +104,7 @@ def staged_animation(clip: Clip, index: Mapping[str, int],
             number = numbers[key] = len(arrays)
             pieces.append(data)
             size += len(data)
-            arrays.append((key, view, accessor_type, size, count, bounds))
+            arrays.append((key, view, size, _accessor_text(count, accessor_type, bounds)))
         return number
 
     channels = []  # (node, path order, path, input array, output array, interpolation)
@@ -122,6 +124,16 @@ def staged_animation(clip: Clip, index: Mapping[str, int],
             f'"name":{text_of(clip.name).replace("%", "%%")},"samplers":[{sampler_text}]}}')
     slots = tuple([number for c in channels for number in (c[3], c[4])])
     return StagedAnimation(clip.name, b"".join(pieces), tuple(arrays), text, slots)
+
+
+def _accessor_text(count: int, accessor_type: str, bounds: Bounds) -> str:
+    """The JSON text of an accessor of ``count`` float ``accessor_type`` elements with
+    ``bounds`` (``min`` and ``max`` lists, or None), with ``%d`` for its bufferView and its
+    byteOffset: compact with sorted keys, the floats (finite) as json writes them."""
+    limits = "" if bounds is None else (f'"max":[{",".join(map(float.__repr__, bounds[1]))}],'
+                                        f'"min":[{",".join(map(float.__repr__, bounds[0]))}],')
+    return (f'{{"bufferView":%d,"byteOffset":%d,"componentType":{FLOAT},"count":{count},'
+            f'{limits}"type":"{accessor_type}"}}')
 
 
 @functools.cache

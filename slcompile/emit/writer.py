@@ -10,8 +10,8 @@ ready for the file where it was solved (:meth:`add_staged`, with :meth:`stager`'
 :func:`~slcompile.emit.animation.staged_animation`: the animation's JSON text but for its
 accessor indices).
 
-The accessors' and animations' JSON is kept as text, written directly (:func:`accessor_text`
-and the staged animations: the json module would cost more than the rest of the writer).
+The accessors' and animations' JSON is kept as text, written directly (the staged
+animation's: the json module would cost more than the rest of the writer).
 With ``spool=True`` it goes, with the arrays, to temporary files as it is made, so that
 memory stays flat however many clips a file holds; :meth:`write` then streams the .glb (or
 .gltf) out.  Without it everything is kept in memory for :meth:`result`.  Both give the same
@@ -33,7 +33,7 @@ from typing import Any, BinaryIO
 
 from slcompile.emit.animation import (INPUT_VIEW, OUTPUT_VIEW, StagedAnimation,
                                       staged_animation)
-from slcompile.emit.buffers import ALIGNMENT, FLOAT
+from slcompile.emit.buffers import ALIGNMENT
 from slcompile.ir.pose import Clip, ClipError
 
 RECENT_ARRAYS = 65536
@@ -54,18 +54,6 @@ def _as_dict(value: Any) -> dict:
     if type(value) is MappingProxyType or isinstance(value, Mapping):  # frozen extras first
         return dict(value)
     raise TypeError(f"{type(value).__name__} cannot be written as JSON")
-
-
-def accessor_text(accessor: Mapping[str, Any]) -> str:
-    """``json_text`` of an animation accessor as :class:`GltfWriter` makes it, written
-    directly (a dictionary has hundreds of thousands; this is several times faster)."""
-    bounds = ""
-    if "min" in accessor:  # float32 values as floats: finite, written as json writes them
-        bounds = (f'"max":[{",".join(map(float.__repr__, accessor["max"]))}],'
-                  f'"min":[{",".join(map(float.__repr__, accessor["min"]))}],')
-    return (f'{{"bufferView":{accessor["bufferView"]},"byteOffset":{accessor["byteOffset"]},'
-            f'"componentType":{accessor["componentType"]},"count":{accessor["count"]},'
-            f'{bounds}"type":"{accessor["type"]}"}}')
 
 
 def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, str]]) -> str:
@@ -148,7 +136,7 @@ class GltfWriter:
         self._views = {INPUT_VIEW: _Store(spool), OUTPUT_VIEW: _Store(spool)}
         self._view_number = {INPUT_VIEW: len(document["bufferViews"]),
                              OUTPUT_VIEW: len(document["bufferViews"]) + 1}
-        self._accessors = _Items(spool, accessor_text)
+        self._accessors = _Items(spool, str)
         self._animations = _Items(spool, str)
         self._first = len(document["accessors"])
         self._spool = spool
@@ -184,25 +172,22 @@ class GltfWriter:
         recent = self._recent
         sizes = {view: store.size for view, store in self._views.items()}
         pieces: dict[str, list] = {view: [] for view in self._views}
-        accessors: list[dict] = []
+        view_number = self._view_number
+        accessors: list[str] = []
         numbers: list[int] = []
         first_number = self._first + self._accessors.count
         data = memoryview(staged.data)
         start = 0
-        for key, view, accessor_type, end, count, bounds in staged.arrays:
+        for key, view, end, accessor in staged.arrays:
             number = recent.get(key)
             if number is None:
-                accessor = {"bufferView": self._view_number[view], "byteOffset": sizes[view],
-                            "componentType": FLOAT, "count": count, "type": accessor_type}
-                if bounds is not None:
-                    accessor["min"], accessor["max"] = bounds
                 size = end - start
+                accessors.append(accessor % (view_number[view], sizes[view]))
                 pieces[view].append(data[start:end])
                 if size % ALIGNMENT:
                     pieces[view].append(b"\0" * (-size % ALIGNMENT))
                 sizes[view] += size + (-size % ALIGNMENT)
-                number = first_number + len(accessors)
-                accessors.append(accessor)
+                number = first_number + len(accessors) - 1
             numbers.append(number)
             start = end
         for view, store in self._views.items():

@@ -33,6 +33,8 @@ SEGMENT_KINDS = ("transition", "hold", "move")
 REQUIRED_EXTRAS = ("source", "segments", "clamped")
 UNIT_TOLERANCE = 1e-3
 """How far from 1 a rotation quaternion's norm may be (the emitter normalises what it writes)."""
+_UNIT_SQUARED = ((1 - UNIT_TOLERANCE) ** 2, (1 + UNIT_TOLERANCE) ** 2)
+"""The squared norms of unit quaternions within ``UNIT_TOLERANCE`` (one array pass fewer)."""
 
 
 class ClipError(ValueError):
@@ -163,8 +165,9 @@ class JointKeys:
             raise ClipError(f"{where}: values must have shape (joints, times, {width}), got "
                             f"{values.shape}")
         if self.path == "rotation":  # unit norms (which no NaN or infinity has): finite too
-            fine = (np.abs(np.sqrt(np.einsum("...i,...i->...", values, values)) - 1)
-                    <= UNIT_TOLERANCE).all()
+            squared = np.einsum("...i,...i->...", values, values)
+            fine = not squared.size or (_UNIT_SQUARED[0] <= squared.min()
+                                        and squared.max() <= _UNIT_SQUARED[1])
         else:
             fine = np.isfinite(values).all()
         if not fine and not np.isfinite(values).all():
