@@ -183,8 +183,11 @@ def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
     # What exists now (the documents above all) is kept out of the garbage collector's
     # passes while the workers run, here and in the forked workers (where a pass would also
     # copy every page it touches): Python's advice for fork, gc.freeze.  Results coming back
-    # are then unpickled without passes over the documents (5x faster).
-    gc.freeze()
+    # are then unpickled without passes over the documents (5x faster).  (Left alone if the
+    # caller keeps objects frozen itself: unfreezing would give them back too.)
+    freeze = gc.get_freeze_count() == 0
+    if freeze:
+        gc.freeze()
     try:
         with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context,
                                  initializer=_start_worker, initargs=(body.skeleton,)) as pool:
@@ -197,7 +200,8 @@ def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
             while pending:
                 yield pending.popleft().result()
     finally:
-        gc.unfreeze()
+        if freeze:
+            gc.unfreeze()
 
 
 _WORKER: dict[str, object] = {}

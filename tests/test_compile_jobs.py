@@ -47,6 +47,19 @@ def test_workers_write_the_bytes_of_one_process(dictionary):
     assert gc.get_freeze_count() == 0, "the collector has every object back"
 
 
+def test_objects_the_caller_froze_stay_frozen(dictionary):
+    few = [dictionary._replace(entries=dictionary.entries[start:start + 20])
+           for start in (0, 20)]  # two parts: worker processes
+    assert len(_parts(few)) == 2
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        assert _file(few, 2) == _file(few, 1)
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()
+
+
 def test_a_text_and_its_sentence_from_workers_are_the_bytes_of_one_process(dictionary):
     text = parse(TEXT, fmt="fsw")
     few = dictionary._replace(entries=dictionary.entries[:40])

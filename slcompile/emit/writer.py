@@ -100,19 +100,17 @@ class _Store:
 
 class _Items:
     """The JSON objects of one top-level array as their comma-joined text (each item's
-    ``json_text``, as ``text_of`` gives it), in memory or on disk."""
+    ``json_text``), in memory or on disk."""
 
-    def __init__(self, spool: bool, text_of: Callable[[Any], str]) -> None:
+    def __init__(self, spool: bool) -> None:
         self.text = _Store(spool)
-        self.text_of = text_of
         self.count = 0
 
-    def extend(self, items: list) -> None:
-        if not items:
+    def extend(self, texts: list[str]) -> None:
+        if not texts:
             return
-        self.text.append(((b"," if self.count else b"")
-                          + ",".join([self.text_of(item) for item in items]).encode()))
-        self.count += len(items)
+        self.text.append((b"," if self.count else b"") + ",".join(texts).encode())
+        self.count += len(texts)
 
     def value(self) -> str:
         """The text so far (of a writer in memory)."""
@@ -136,8 +134,8 @@ class GltfWriter:
         self._views = {INPUT_VIEW: _Store(spool), OUTPUT_VIEW: _Store(spool)}
         self._view_number = {INPUT_VIEW: len(document["bufferViews"]),
                              OUTPUT_VIEW: len(document["bufferViews"]) + 1}
-        self._accessors = _Items(spool, str)
-        self._animations = _Items(spool, str)
+        self._accessors = _Items(spool)
+        self._animations = _Items(spool)
         self._first = len(document["accessors"])
         self._spool = spool
         self._recent: dict[bytes, int] = {}
@@ -200,8 +198,7 @@ class GltfWriter:
                 recent[array[0]] = number
         for _ in range(len(recent) - RECENT_ARRAYS):
             del recent[next(iter(recent))]
-        text = staged.text_with(numbers)
-        self._animations.extend([text])
+        self._animations.extend([staged.text_with(numbers)])
         self._names.add(staged.name)
 
     # --- the finished file -------------------------------------------------------------
