@@ -3,7 +3,7 @@
 The workers send back each clip made ready for the file (:func:`slcompile.emit.animation.
 staged_animation`), the main process only places it; the last part of each worker is cut
 finer (:func:`slcompile.pipeline._finer_tail`); the garbage collector is kept off the objects
-made before the workers start, and given them back after.  Real data: 1,200 dev dictionary
+made before the workers start, and given them back after (unless the caller froze some).  Real data: 1,200 dev dictionary
 entries (3 parts: the cut tail has parts of 128 and of 44), and a text with its sentence."""
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import pytest
 
 from conftest import DEV_DICTIONARY, shared_file
 from slcompile.compiler import choose_avatar, compile_to_file
-from slcompile.pipeline import PART_ENTRIES, TAIL_CUTS, CompileOptions, _finer_tail, _parts
 from slcompile.ir.sign import Sign
+from slcompile.pipeline import PART_ENTRIES, TAIL_CUTS, CompileOptions, _finer_tail, _parts
 from slcompile.syntax import parse
 
 ENTRIES = 1200
