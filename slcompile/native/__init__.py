@@ -22,8 +22,16 @@ _F64 = _U8 = _I64 = ctypes.c_void_p
 
 
 def _at(array: np.ndarray) -> int:
-    """The address of a C-contiguous array's data, for a kernel's pointer argument."""
-    return array.ctypes.data
+    """The address of a C-contiguous array's data, for a kernel's pointer argument: by a ctypes
+    view of its buffer (3x quicker than numpy's ``.ctypes``, and a kernel call passes dozens),
+    or, where ctypes cannot view it (read-only, empty), by numpy's."""
+    try:
+        return ctypes.addressof(_BYTE.from_buffer(array))
+    except (TypeError, ValueError):
+        return array.ctypes.data
+
+
+_BYTE = ctypes.c_char
 
 
 _D = ctypes.c_double
