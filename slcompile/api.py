@@ -230,8 +230,9 @@ def atomic_write(path: Path, data: bytes) -> None:
     try:
         partial.write_bytes(data)
         partial.replace(path)
-    finally:
+    except BaseException:  # not renamed: nothing of it is left (a batch writes thousands)
         partial.unlink(missing_ok=True)
+        raise
 
 
 def _nothing() -> tuple[Diagnostic, ...]:

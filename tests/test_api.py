@@ -100,3 +100,22 @@ def test_analyse_reads_each_sign():
     checked = slcompile.analyse(HELLO + " " + HELLO)
     assert sorted(checked.readings) == [(1, 0), (1, 1)]
     assert not checked.document.diagnostics
+
+
+def test_atomic_write_replaces_whole_or_leaves_the_old_file(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from slcompile.api import atomic_write
+
+    path = tmp_path / "out.glb"
+    atomic_write(path, b"first")
+    atomic_write(path, b"second")
+    assert path.read_bytes() == b"second" and sorted(tmp_path.iterdir()) == [path]
+
+    def broken(self, target):
+        raise OSError("no room")
+
+    monkeypatch.setattr(Path, "replace", broken)
+    with pytest.raises(OSError, match="no room"):
+        atomic_write(path, b"third")
+    assert path.read_bytes() == b"second" and sorted(tmp_path.iterdir()) == [path]

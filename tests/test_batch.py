@@ -211,6 +211,32 @@ def test_an_entry_file_is_the_entry_compiled_alone(tmp_path):
         assert document == expected
 
 
+def test_an_entry_file_is_the_stamped_gltf_of_its_clips_byte_for_byte():
+    """The entry file written straight from the clip-by-clip writer (the skeleton's part
+    serialised once per avatar and spliced in) is the emitted glTF with the stamp in its
+    asset, to the byte."""
+    from types import SimpleNamespace
+
+    from slcompile.batch.resume import stamped
+    from slcompile.batch.work import _skeleton_glb
+    from slcompile.compiler import body_model, choose_avatar
+    from slcompile.emit.gltf import GltfOutput, emit_gltf
+    from slcompile.pipeline import compile_documents
+    from slcompile.syntax import parse
+
+    avatar = choose_avatar("man")
+    text = parse(HELLO + " " + "AS15a18S15a18S22a04M519x518S15a18481x483S15a18489x493"
+                 "S22a04502x502", fmt="fsw")
+    clips = compile_documents([text], body_model(avatar)).clips
+    job = SimpleNamespace(avatar=avatar)
+    stamp = {"fingerprint": "f" * 64, "records": [{"status": "ok", "note": "100%d"}]}
+    for chosen in ([clips[0]], list(clips)):
+        emitted = emit_gltf(avatar.skeleton, chosen)
+        expected = GltfOutput(stamped(emitted.document, stamp), emitted.blob).glb()
+        assert _skeleton_glb(job, chosen, stamp) == expected
+        assert _skeleton_glb(job, chosen, stamp) == expected  # the memo's second time
+
+
 def test_fail_fast_stops_and_reports_the_rest(tmp_path):
     source = tmp_path / "bad-first.fsw"
     source.write_text("M518x529S14c20481x471S27106503x889\n" + (HELLO + "\n") * 130)

@@ -14,6 +14,7 @@ so that only the entry that causes it is lost (SW411).
 from __future__ import annotations
 
 import dataclasses
+import io
 import time
 from pathlib import Path
 from typing import Any, NamedTuple, Sequence
@@ -130,8 +131,7 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
         unrealised = _unrealised(job, entry, found)
         if clips:
             core = _core(found, True, unrealised)
-            gltf = _skeleton_file(job, clips)
-            data = _glb(gltf, {"fingerprint": print_, "records": [core]})
+            data = _skeleton_glb(job, clips, {"fingerprint": print_, "records": [core]})
             try:
                 atomic_write(path, data)
                 output, size = str(path), len(data)
@@ -338,9 +338,10 @@ def _resumed(document: Document, entry: Entry, core: dict, path: Path) -> dict:
                         unrealised=core["unrealised"], resumed=True, status=core["status"])
 
 
-def _skeleton_file(job: Job, clips: Sequence[Clip]) -> GltfOutput:
-    """``emit_gltf(skeleton, clips)``, with the skeleton's part of the file made once per
-    avatar (kept in its memo) rather than once per entry."""
+def _skeleton_glb(job: Job, clips: Sequence[Clip], stamp: dict) -> bytes:
+    """The .glb of ``emit_gltf(skeleton, clips)`` with ``stamp`` in its asset, written straight
+    from the clip-by-clip writer, with the skeleton's part of the file made once per avatar
+    (kept in its memo) rather than once per entry."""
     memo = getattr(job.avatar, "memo", {})
     if "skeleton_head" not in memo:
         memo["skeleton_head"] = head(job.avatar.skeleton)
@@ -348,11 +349,13 @@ def _skeleton_file(job: Job, clips: Sequence[Clip]) -> GltfOutput:
         document = memo["skeleton_head"][0]
         memo["skeleton_json"] = {key: (document[key], json_text(document[key]))
                                  for key in ("nodes", "skins", "scenes")}
-    writer = GltfWriter(*memo["skeleton_head"])
+    document, blob, index = memo["skeleton_head"]
+    writer = GltfWriter(resume.stamped(document, stamp), blob, index)
     for clip in clips:
         writer.add(clip)
-    document, blob, known = writer.result()
-    return GltfOutput(document, blob, {**known, **memo["skeleton_json"]})
+    out = io.BytesIO()
+    writer.write(out, known=memo["skeleton_json"])
+    return out.getvalue()
 
 
 def _glb(gltf: GltfOutput, stamp: dict) -> bytes:

@@ -240,17 +240,19 @@ class GltfWriter:
         head = ",".join(json_text(a) for a in self._head["accessors"])
         return f"[{head}{',' if head and added else ''}{added}]"
 
-    def write(self, out: BinaryIO, fmt: str = "glb") -> int:
+    def write(self, out: BinaryIO, fmt: str = "glb",
+              known: Mapping[str, tuple[Any, str]] | None = None) -> int:
         """Write the file to ``out`` as .glb or (``fmt="gltf"``) .gltf text with the buffer as
-        a data URI; returns the bytes written."""
+        a data URI; returns the bytes written.  ``known``: members of the head serialised
+        before (as :func:`json_text_spliced` takes them)."""
         marks = {"accessors": "\u0001A", "animations": "\u0001B", "uri": "\u0001U"}
         buffer: dict[str, Any] = {"byteLength": self._length}
         if fmt == "gltf":
             buffer["uri"] = marks["uri"]
         elif fmt != "glb":
             raise ValueError("fmt must be glb or gltf")
-        frame = json_text({**self._document(marks["accessors"], marks["animations"]),
-                           "buffers": [buffer]})
+        frame = json_text_spliced({**self._document(marks["accessors"], marks["animations"]),
+                                   "buffers": [buffer]}, known or {})
         pieces: list[bytes | _Store | tuple] = []
         rest = frame
         for name in ("accessors", "animations", "uri"):
