@@ -13,7 +13,7 @@ import pytest
 
 from gltf_tools import accessor, read_glb
 from slcompile.emit import writer as writer_module
-from slcompile.emit.gltf import emit_gltf, head
+from slcompile.emit.gltf import GltfOutput, emit_gltf, head
 from slcompile.emit.mesh import bone_mesh
 from slcompile.emit.writer import GltfWriter
 from slcompile.ir.pose import Clip, ClipError, JointKeys, Track
@@ -133,3 +133,25 @@ def test_a_clip_staged_elsewhere_and_pickled_is_written_as_the_clip():
     assert direct.result()[1] == staged.result()[1]
     with pytest.raises(ClipError, match="used twice"):
         staged.add_staged(stager(clips[0]))
+
+
+@pytest.mark.parametrize("fmt", ["glb", "gltf"])
+def test_a_head_holding_the_writers_marks_is_written_as_in_memory(fmt):
+    """The writer splices accessors, animations and the data URI in at marks in the head's
+    JSON; a head that holds those very strings (a batch stamp's extras, say) is still
+    written as the in-memory document says."""
+    odd = {"x": ["\u0001U", "\u0001A", "\u0001B", "\u0001nodes"], "uri": "\u0001U",
+           "accessors": "\u0001A"}
+    for clips in (CLIPS, []):
+        document, blob, index = head(SKELETON)
+        document = {**document, "asset": {**document["asset"], "extras": odd}}
+        out = io.BytesIO()
+        with GltfWriter(document, blob, index, spool=True) as writer:
+            for clip in clips:
+                writer.add(clip)
+            writer.write(out, fmt)
+        emitted = emit_gltf(SKELETON, clips)
+        wanted = GltfOutput({**emitted.document,
+                             "asset": {**emitted.document["asset"], "extras": odd}},
+                            emitted.blob)
+        assert out.getvalue() == (wanted.glb() if fmt == "glb" else wanted.gltf().encode())

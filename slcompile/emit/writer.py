@@ -24,6 +24,7 @@ from __future__ import annotations
 import base64
 import functools
 import io
+import itertools
 import json
 import struct
 import tempfile
@@ -245,21 +246,26 @@ class GltfWriter:
         """Write the file to ``out`` as .glb or (``fmt="gltf"``) .gltf text with the buffer as
         a data URI; returns the bytes written.  ``known``: members of the head serialised
         before (as :func:`json_text_spliced` takes them)."""
-        marks = {"accessors": "\u0001A", "animations": "\u0001B", "uri": "\u0001U"}
-        buffer: dict[str, Any] = {"byteLength": self._length}
-        if fmt == "gltf":
-            buffer["uri"] = marks["uri"]
-        elif fmt != "glb":
+        if fmt not in ("glb", "gltf"):
             raise ValueError("fmt must be glb or gltf")
-        frame = json_text_spliced({**self._document(marks["accessors"], marks["animations"]),
-                                   "buffers": [buffer]}, known or {})
+        placed = ["accessors", *(["animations"] if self._animations.count else []),
+                  *(["uri"] if fmt == "gltf" else [])]
+        for attempt in itertools.count():  # marks that occur nowhere else in the head's JSON
+            suffix = str(attempt) if attempt else ""
+            marks = {"accessors": "\u0001A" + suffix, "animations": "\u0001B" + suffix,
+                     "uri": "\u0001U" + suffix}
+            buffer: dict[str, Any] = {"byteLength": self._length}
+            if fmt == "gltf":
+                buffer["uri"] = marks["uri"]
+            frame = json_text_spliced({**self._document(marks["accessors"],
+                                                        marks["animations"]),
+                                       "buffers": [buffer]}, known or {})
+            if all(frame.count(json_text(marks[name])) == 1 for name in placed):
+                break
         pieces: list[bytes | _Store | tuple] = []
         rest = frame
-        for name in ("accessors", "animations", "uri"):
-            mark = json_text(marks[name])
-            if mark not in rest:
-                continue
-            before, rest = rest.split(mark, 1)
+        for name in placed:
+            before, rest = rest.split(json_text(marks[name]), 1)
             pieces.append(before.encode())
             if name == "accessors":
                 head = self._accessors_text("")
