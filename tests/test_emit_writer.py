@@ -110,7 +110,8 @@ def test_members_serialised_before_give_the_same_text():
     document, _, _ = head(SKELETON)
     known = {key: (document[key], writer_module.json_text(document[key]))
              for key in ("nodes", "skins", "scenes")}
-    odd = {**document, "asset": {"extras": {"gloss": '"nodes":"\u0001nodes"'}}}
+    odd = {**document, "asset": {"extras": {"gloss": '"nodes":"\u0001nodes"',
+                                            "nodes": "\u0001nodes"}}}
     for value in (document, odd):
         assert writer_module.json_text_spliced(value, known) == writer_module.json_text(value)
     # a member that is not the very object serialised is serialised anew

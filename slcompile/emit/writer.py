@@ -64,9 +64,10 @@ def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, s
     marks = {key: f"\u0001{key}" for key, (member, _) in known.items()
              if value.get(key) is member}
     text = json_text({**value, **marks})
-    for key, mark in marks.items():
-        # a key followed by its mark cannot occur inside a JSON string (quotes are escaped)
-        pair = json_text(key) + ":" + json_text(mark)
+    pairs = {key: json_text(key) + ":" + json_text(mark) for key, mark in marks.items()}
+    if any(text.count(pair) != 1 for pair in pairs.values()):
+        return json_text(value)  # a member elsewhere holds a mark too: serialised whole
+    for key, pair in pairs.items():
         text = text.replace(pair, json_text(key) + ":" + known[key][1], 1)
     return text
 
