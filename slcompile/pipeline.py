@@ -3,6 +3,7 @@ through resolve and solve for ``compile`` (the caller emits the clips)."""
 
 from __future__ import annotations
 
+import contextlib
 import copyreg
 import gc
 import multiprocessing
@@ -180,29 +181,34 @@ def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
         return
     parts = _finer_tail(parts, options.jobs)
     context = multiprocessing.get_context("fork")
-    # What exists now (the documents above all) is kept out of the garbage collector's
-    # passes while the workers run, here and in the forked workers (where a pass would also
-    # copy every page it touches): Python's advice for fork, gc.freeze.  Results coming back
-    # are then unpickled without passes over the documents (5x faster).  (Left alone if the
-    # caller keeps objects frozen itself: unfreezing would give them back too.)
+    with frozen_for_workers(), ProcessPoolExecutor(
+            max_workers=options.jobs, mp_context=context, initializer=_start_worker,
+            initargs=(body.skeleton,)) as pool:
+        pending: deque = deque()
+        for part in parts:
+            pending.append(pool.submit(_compile_part, part, None, options, for_sentence,
+                                       prepare))
+            if len(pending) >= AHEAD * options.jobs:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+
+@contextlib.contextmanager
+def frozen_for_workers() -> Iterator[None]:
+    """While forked workers run: what exists now (the parsed documents above all) kept out of
+    the garbage collector's passes, here and in the workers (where a pass would also copy
+    every page it touches): Python's advice for fork, :func:`gc.freeze`.  Results coming back
+    are then unpickled without passes over the documents (5x faster).  Left alone when the
+    caller keeps objects frozen itself (unfreezing would give them back too)."""
     freeze = gc.get_freeze_count() == 0
     if freeze:
         gc.freeze()
     try:
-        with ProcessPoolExecutor(max_workers=options.jobs, mp_context=context,
-                                 initializer=_start_worker, initargs=(body.skeleton,)) as pool:
-            pending: deque = deque()
-            for part in parts:
-                pending.append(pool.submit(_compile_part, part, None, options, for_sentence,
-                                           prepare))
-                if len(pending) >= AHEAD * options.jobs:
-                    yield pending.popleft().result()
-            while pending:
-                yield pending.popleft().result()
+        yield
     finally:
         if freeze:
             gc.unfreeze()
-
 
 _WORKER: dict[str, object] = {}
 """In a worker process only: its body model and keyframes, made once by

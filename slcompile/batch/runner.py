@@ -12,7 +12,6 @@ their temporary files and report the entries not done (SW412); so does the first
 from __future__ import annotations
 
 import contextlib
-import gc
 import multiprocessing
 import signal
 import sys
@@ -27,6 +26,7 @@ from slcompile.batch.progress import Progress
 from slcompile.batch.report import ReportWriter, Tally, entry_record
 from slcompile.batch.work import CHUNK_ENTRIES, Job, Task, run_task, set_job, written_records
 from slcompile.ir.sign import Document
+from slcompile.pipeline import frozen_for_workers
 from slcompile.sources import DEFAULT_MAX_BYTES, read_source
 
 BUNDLE_ENTRIES = 500
@@ -180,16 +180,15 @@ def _results(job: Job, tasks: list[Task], jobs: int):
         for task in tasks:
             yield run_task(task)
         return
-    gc.freeze()  # the workers' collector leaves the inputs alone: their pages stay shared
-    pool = multiprocessing.get_context("fork").Pool(jobs, initializer=_worker_signals,
-                                                    maxtasksperchild=TASKS_PER_WORKER)
-    try:
-        yield from pool.imap_unordered(run_task, tasks, chunksize=1)
-        pool.close()
-    finally:
-        pool.terminate()  # also when stopped: the workers die, their .part files are swept
-        pool.join()
-        gc.unfreeze()
+    with frozen_for_workers():  # the workers' collector leaves the inputs alone
+        pool = multiprocessing.get_context("fork").Pool(jobs, initializer=_worker_signals,
+                                                        maxtasksperchild=TASKS_PER_WORKER)
+        try:
+            yield from pool.imap_unordered(run_task, tasks, chunksize=1)
+            pool.close()
+        finally:
+            pool.terminate()  # also when stopped: the workers die, their .part files are swept
+            pool.join()
 
 
 def _worker_signals() -> None:
