@@ -19,6 +19,7 @@ _FOLDER = Path(__file__).resolve().parent
 # arrays go to C as their addresses: each wrapper makes its arrays C-contiguous of the type
 # the kernel takes (numpy's ndpointer would check that again, at a microsecond a pointer)
 _F64 = _U8 = _I64 = ctypes.c_void_p
+_BYTE = ctypes.c_char
 
 
 def _at(array: np.ndarray) -> int:
@@ -29,9 +30,6 @@ def _at(array: np.ndarray) -> int:
         return ctypes.addressof(_BYTE.from_buffer(array))
     except (TypeError, ValueError):
         return array.ctypes.data
-
-
-_BYTE = ctypes.c_char
 
 
 _D = ctypes.c_double

@@ -373,8 +373,9 @@ def _inside_between(joints: tuple[str, ...], times: np.ndarray, rotations: np.nd
     joint is keyed there on its own slerp, which a viewer shows between its keys anyway.
     Also where each given key now is."""
     index = [joints.index(joint) for joint in composed]
-    dense, dense_times, where = PoseInterpolator(skeleton, composed).densify(
-        np.transpose(rotations[index], (1, 0, 2)), times)
+    between = skeleton.derived(("interpolator", composed),  # layout's, where it has one
+                               lambda: PoseInterpolator(skeleton, composed))
+    dense, dense_times, where = between.densify(np.transpose(rotations[index], (1, 0, 2)), times)
     if len(dense_times) == len(times):
         return times, rotations, where
     pair = np.clip(np.searchsorted(times, dense_times, side="right") - 1, 0, len(times) - 2)
