@@ -4,7 +4,9 @@ Measures, each in a fresh ``slcompile batch`` process on this machine:
 
 * throughput over the dev dictionary (or its first ``--entries``) with ``--jobs 1`` and
   ``--jobs 2``: seconds and entries/s (the issue's target: the dev dictionary in at most 10 s
-  with ``--jobs 2`` on 2 cores, shared with issue #5's solver work);
+  with ``--jobs 2`` on 2 cores, shared with issue #5's solver work), with nothing sampled
+  meanwhile (reading the processes' memory maps every 50 ms took the workers' cores for 0.9
+  s of a 12 s run);
 * peak memory with ``--jobs 2`` as the input grows from 1,000 to 10,000 entries: the largest
   resident set (VmHWM) of the main process and of any worker, and the peak of the tree's
   proportional set size (PSS, sampled every 50 ms: pages the forked workers share with the
@@ -61,15 +63,16 @@ def _pss_kb(pid: int) -> int:
     return 0
 
 
-def run_batch(path: Path, jobs: int, out_dir: Path) -> dict:
-    """One ``slcompile batch`` run: seconds, CPU seconds of all its processes, entries, peaks
-    (kB) of main, a worker, the sum."""
+def run_batch(path: Path, jobs: int, out_dir: Path, sample: bool = True) -> dict:
+    """One ``slcompile batch`` run: seconds, CPU seconds of all its processes, entries and,
+    with ``sample``, peaks (kB) of main, a worker, the sum."""
     command = [sys.executable, "-m", "slcompile", "batch", str(path), "-o", str(out_dir),
                "--jobs", str(jobs), "--quiet", "--report", str(out_dir / "report.jsonl")]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     started, before = time.perf_counter(), os.times()
     process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
     main_peak = worker_peak = total_peak = 0
+    errors = process.communicate()[1] if not sample else None
     while process.poll() is None:
         workers = _children(process.pid)
         main_peak = max(main_peak, _status_kb(process.pid, "VmHWM"))
@@ -80,7 +83,7 @@ def run_batch(path: Path, jobs: int, out_dir: Path) -> dict:
     after = os.times()  # the run's processes, waited for, add to this one's children
     cpu = (after.children_user + after.children_system
            - before.children_user - before.children_system)
-    summary = process.stderr.read().strip().splitlines()
+    summary = (errors if errors is not None else process.stderr.read()).strip().splitlines()
     entries = sum(1 for _ in open(out_dir / "report.jsonl"))
     return {"seconds": seconds, "cpu": cpu, "entries": entries, "main_kb": main_peak,
             "worker_kb": worker_peak, "total_kb": total_peak,
@@ -104,7 +107,7 @@ def main() -> None:
             timed.write_text(spml_subset(text, args.entries), encoding="utf-8")
         print(f"throughput on {timed.name}:")
         for jobs in (1, 2):
-            result = run_batch(timed, jobs, folder / f"out-j{jobs}")
+            result = run_batch(timed, jobs, folder / f"out-j{jobs}", sample=False)
             print(f"  --jobs {jobs}: {result['entries']} report lines in "
                   f"{result['seconds']:.1f} s, {result['entries'] / result['seconds']:.0f} "
                   f"entries/s, CPU {result['cpu']:.1f} s  ({result['summary']})")

@@ -23,7 +23,7 @@ from slcompile.ir.sign import Document, Entry, Punctuation, Sign
 from slcompile.lexicon.templates import load_templates
 from slcompile.resolve import SignKeyframes, load_keyframes, resolve
 from slcompile.solve.body import BodyModel
-from slcompile.solve.motion import BATCH, MotionOptions, SolvedSign, solve_plans
+from slcompile.solve.motion import BATCH, MotionOptions, SolvedSign, solved_one_by_one
 from slcompile.solve.sentence import sentence_clip
 from slcompile.syntax.lint import lint
 
@@ -285,13 +285,18 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
                                  keyframes=keyframes))
             pauses.append(pause)
             pause = 0.0
-    signs = solve_plans(plans, body, MotionOptions(fps=options.fps, speed=options.speed))
-    clips = tuple(sign.clip() for sign in signs)
-    names = tuple(clip.name for clip in clips)
-    if prepare is not None:
-        clips = tuple(prepare(clip) for clip in clips)
-    return _Done(part.document, tuple(found), clips, names,
-                 tuple(signs) if for_sentence else (), tuple(pauses), tuple(failed))
+    clips, names, signs = [], [], []
+    # each sign made into its clip (and prepared) as soon as it is solved: the part never
+    # holds all of its signs' keys, their clips and what was prepared of them at once
+    for sign in solved_one_by_one(plans, body,
+                                  MotionOptions(fps=options.fps, speed=options.speed)):
+        clip = sign.clip()
+        names.append(clip.name)
+        clips.append(prepare(clip) if prepare is not None else clip)
+        if for_sentence:
+            signs.append(sign)
+    return _Done(part.document, tuple(found), tuple(clips), tuple(names), tuple(signs),
+                 tuple(pauses), tuple(failed))
 
 
 def _name(entry: Entry, number: int) -> str:

@@ -218,7 +218,7 @@ def test_an_entry_file_is_the_stamped_gltf_of_its_clips_byte_for_byte():
     from types import SimpleNamespace
 
     from slcompile.batch.resume import stamped
-    from slcompile.batch.work import _skeleton_glb
+    from slcompile.batch.work import _skeleton_glb, _stager
     from slcompile.compiler import body_model, choose_avatar
     from slcompile.emit.gltf import GltfOutput, emit_gltf
     from slcompile.pipeline import compile_documents
@@ -233,8 +233,9 @@ def test_an_entry_file_is_the_stamped_gltf_of_its_clips_byte_for_byte():
     for chosen in ([clips[0]], list(clips)):
         emitted = emit_gltf(avatar.skeleton, chosen)
         expected = GltfOutput(stamped(emitted.document, stamp), emitted.blob).glb()
-        assert _skeleton_glb(job, chosen, stamp) == expected
-        assert _skeleton_glb(job, chosen, stamp) == expected  # the memo's second time
+        staged = [_stager(job)(clip) for clip in chosen]
+        assert _skeleton_glb(job, staged, stamp) == expected
+        assert _skeleton_glb(job, staged, stamp) == expected  # the memo's second time
 
 
 def test_fail_fast_stops_and_reports_the_rest(tmp_path):
@@ -408,3 +409,33 @@ def test_the_chunk_size_the_help_states_is_the_default():
 
     help_text = CliRunner().invoke(main, ["batch", "--help"]).output
     assert f"(default {CHUNK_ENTRIES})" in " ".join(help_text.split())
+
+
+def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry():
+    """With several workers the run's last tasks (one per worker, across inputs) are cut in
+    TAIL_CUTS; numbers stay in input order with an input's own record before its tasks, every
+    entry in exactly one task; bundles and one worker keep their fixed slices."""
+    from slcompile.batch.runner import TAIL_CUTS, _slots
+    from slcompile.batch.work import Task
+    from slcompile.ir.sign import Document
+
+    def entries(count):
+        return tuple(Entry(k + 1, (), Span(k, k + 1, 1, k + 1)) for k in range(count))
+
+    documents = [Document("a", "fsw", entries(100), ()), Document("empty", "fsw", (), ()),
+                 Document("b", "fsw", entries(30), ())]
+    for bundle, tail in ((False, 0), (False, 2), (True, 0)):
+        slots = list(_slots(documents, 40, bundle, tail))
+        assert [slot[0] for slot in slots] == list(range(len(slots)))
+        tasks = [slot for slot in slots if isinstance(slot, Task)]
+        records = [slot for slot in slots if not isinstance(slot, Task)]
+        assert [r[1][0]["input"] for r in records] == ["empty"]
+        covered = {(t.document, k) for t in tasks for k in range(t.start, t.stop)}
+        assert len(covered) == sum(t.stop - t.start for t in tasks) == 130
+        sizes = [(t.document, t.stop - t.start) for t in tasks]
+        if tail:
+            # a: 40, 40 and its last 20 cut in 4; b: its one task of 30 cut in 4 (8 at most)
+            assert sizes == [(0, 40), (0, 40)] + [(0, 5)] * TAIL_CUTS + [(2, 8)] * 3 + [(2, 6)]
+        else:
+            assert sizes == [(0, 40), (0, 40), (0, 20), (2, 30)]
+        assert [t.bundle for t in tasks] == ([1, 2, 3, 4] if bundle else [None] * len(tasks))

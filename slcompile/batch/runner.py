@@ -31,6 +31,8 @@ from slcompile.sources import DEFAULT_MAX_BYTES, read_source
 
 BUNDLE_ENTRIES = 500
 """Input entries (so at most this many clips) in one bundle part, by default."""
+TAIL_CUTS = 4
+"""With several workers, the run's last tasks (one per worker) are cut in this many each."""
 TASKS_PER_WORKER = 24
 """A worker is replaced (forked afresh) after this many tasks: the pages of the inputs it
 touched, which fork had shared, are given back, so memory stays flat as the input grows."""
@@ -110,7 +112,8 @@ def run_batch(documents: Sequence[Document], texts: Sequence[str | None], out_di
         atomic_write(out_dir / naming.AVATAR_FILE, avatar.emit(()).glb())
     writer = ReportWriter(report)
     tasks = []
-    for slot in _slots(documents, bundle_entries if bundle else chunk_entries, bundle):
+    for slot in _slots(documents, bundle_entries if bundle else chunk_entries, bundle,
+                       0 if bundle or options.jobs <= 1 else options.jobs):
         if isinstance(slot, Task):
             tasks.append(slot)
         else:  # an input's own record, before its entries
@@ -157,20 +160,31 @@ def _run(job: Job, tasks: list[Task], writer: ReportWriter, meter: Progress, sto
     return stopped
 
 
-def _slots(documents: Sequence[Document], size: int, bundle: bool):
+def _slots(documents: Sequence[Document], size: int, bundle: bool, tail: int = 0):
     """In input order, numbered: (number, [record]) for an input's own problems, and the
-    tasks, slices of ``size`` of each input's entries."""
-    index, part = 0, 0
+    tasks, slices of ``size`` of each input's entries, the last ``tail`` of them (of entry
+    files: a task's slice does not change its files) cut in ``TAIL_CUTS`` each, so that no
+    worker is left with a whole task when the others are done."""
+    slots: list = []
     for number, document in enumerate(documents):
         record = _input_record(document)
         if record is not None:
-            yield index, [record]
-            index += 1
-        for start in range(0, len(document.entries), size):
+            slots.append([record])
+        slots.extend((number, start, min(start + size, len(document.entries)))
+                     for start in range(0, len(document.entries), size))
+    at = [k for k, slot in enumerate(slots) if isinstance(slot, tuple)][-tail:] if tail else []
+    for k in reversed(at):
+        number, start, stop = slots[k]
+        step = max(1, -(-(stop - start) // TAIL_CUTS))
+        slots[k:k + 1] = [(number, first, min(first + step, stop))
+                          for first in range(start, stop, step)]
+    part = 0
+    for index, slot in enumerate(slots):
+        if isinstance(slot, list):
+            yield index, slot
+        else:
             part += 1
-            yield Task(index, number, start, min(start + size, len(document.entries)),
-                       part if bundle else None)
-            index += 1
+            yield Task(index, *slot, part if bundle else None)
 
 
 def _results(job: Job, tasks: list[Task], jobs: int):

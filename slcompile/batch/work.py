@@ -1,10 +1,10 @@
 """One batch task, in a worker process or in the main one: compile a slice of entries and
 write each entry's .glb (or the slice's bundle) as soon as it is made.
 
-A task is a fixed slice of one input's entries (``--chunk-entries``, or a bundle's part), the
-same whatever ``--jobs`` is and whether the run is resumed.  A sign's clip does not depend on
-the signs solved with it, so each entry's file is, byte for byte, what compiling that entry
-alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
+A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller
+when there are several workers; or a bundle's part, the same whatever ``--jobs`` is).  A
+sign's clip does not depend on the signs solved with it, so each entry's file is, byte for
+byte, what compiling that entry alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
 ``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
 are compiled together; an entry with several (a text) alone, with its ``sentence``; an entry
 without a sign is reported (SW410).  A failure inside the compiler is retried entry by entry,
@@ -17,13 +17,14 @@ import dataclasses
 import io
 import time
 from pathlib import Path
-from typing import Any, NamedTuple, Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.api import atomic_write
 from slcompile.batch import naming, resume
 from slcompile.batch.report import entry_record
 from slcompile.compiler import emit_on
+from slcompile.emit.animation import StagedAnimation
 from slcompile.emit.gltf import GltfOutput, head
 from slcompile.emit.writer import GltfWriter, json_text
 from slcompile.errors import Diagnostic
@@ -32,11 +33,12 @@ from slcompile.ir.sign import Document, Entry
 from slcompile.pipeline import unique_name
 from slcompile.solve.motion import BATCH
 
-CHUNK_ENTRIES = BATCH // 2
-"""Entries compiled together (one solver batch) by default: a task, when not bundling.  Half
-a compile's batch: with --jobs 2 each worker holds a task's clips and arrays at once, and at
-512 the whole process tree's peak went past 300 MB on the dev dictionary (319 MB, against
-275 MB at 256; 29.3 s against 28.1 s)."""
+CHUNK_ENTRIES = BATCH
+"""Entries compiled together (one solver batch) by default: a task, when not bundling.  The
+solver's cost is much of it per batch (on the dev dictionary with --jobs 2, 256 took 1.6 s
+more CPU than 512).  With each clip made ready for its file as it is solved, a task never
+holds its clips' keys: the process tree's peak at 512 is 279 MB (it was 303 MB holding the
+clips, 233 MB now at 256)."""
 
 
 class Task(NamedTuple):
@@ -117,7 +119,7 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
     if all(stamp is not None for stamp in stamps):
         return [_resumed(document, e, s, p) for e, s, p in zip(entries, stamps, paths)]
     started = time.perf_counter()
-    compiled = _compile(job, document, entries)
+    compiled = _compile(job, document, entries, _stager(job))
     share = (time.perf_counter() - started) / max(1, len(entries))
     records = []
     for entry, path, print_, stamp, (clips, found) in zip(entries, paths, prints, stamps,
@@ -184,27 +186,33 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
 
 # --- compiling ---------------------------------------------------------------------------
 
-def _compile(job: Job, document: Document, entries: Sequence[Entry]
-             ) -> list[tuple[tuple[Clip, ...], tuple[Diagnostic, ...]]]:
-    """Each entry's clips (as compiling it alone names them) and diagnostics, in order."""
-    results: dict[int, tuple[tuple[Clip, ...], tuple[Diagnostic, ...]]] = {}
+def _compile(job: Job, document: Document, entries: Sequence[Entry],
+             staged: Callable[[Clip], StagedAnimation] | None = None
+             ) -> list[tuple[tuple[Any, ...], tuple[Diagnostic, ...]]]:
+    """Each entry's clips (as compiling it alone names them) and diagnostics, in order; with
+    ``staged`` (:meth:`GltfWriter.stager`), each clip made ready for a writer as it is solved
+    (a task then never holds its clips' keys)."""
+    results: dict[int, tuple[tuple[Any, ...], tuple[Diagnostic, ...]]] = {}
     single = [e for e in entries if len(e.signs) == 1]
     if single:
         try:
-            results.update(_compile_together(job, document, single))
+            results.update(_compile_together(job, document, single, staged))
         except Exception:  # noqa: BLE001 - find the entry that fails, keep the others
-            results.update({e.number: _compile_alone(job, document, e) for e in single})
+            results.update({e.number: _compile_alone(job, document, e, staged)
+                            for e in single})
     for entry in entries:
         if entry.number not in results:
-            results[entry.number] = _compile_alone(job, document, entry)
+            results[entry.number] = _compile_alone(job, document, entry, staged)
     return [results[e.number] for e in entries]
 
 
-def _compile_together(job: Job, document: Document, entries: Sequence[Entry]) -> dict:
+def _compile_together(job: Job, document: Document, entries: Sequence[Entry],
+                      staged: Callable[[Clip], StagedAnimation] | None) -> dict:
     from slcompile.pipeline import compile_documents
 
     compiled = compile_documents([Document(document.name, document.format, tuple(entries), ())],
-                                 _body(job), job.options.pipeline_options(sentence=False, jobs=1))
+                                 _body(job), job.options.pipeline_options(sentence=False, jobs=1),
+                                 prepare=staged)
     by_entry: dict[int | None, list[Diagnostic]] = {}
     for diagnostic in compiled.diagnostics:
         by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
@@ -220,7 +228,8 @@ def _compile_together(job: Job, document: Document, entries: Sequence[Entry]) ->
     return results
 
 
-def _compile_alone(job: Job, document: Document, entry: Entry):
+def _compile_alone(job: Job, document: Document, entry: Entry,
+                   staged: Callable[[Clip], StagedAnimation] | None):
     from slcompile.pipeline import compile_documents
 
     found = _parse_diagnostics(document, entry)
@@ -232,7 +241,8 @@ def _compile_alone(job: Job, document: Document, entry: Entry):
             entry.span, "give the entry a sign (FSW) term", entry.number),))
     try:
         compiled = compile_documents([Document(document.name, document.format, (entry,), ())],
-                                     _body(job), job.options.pipeline_options(jobs=1))
+                                     _body(job), job.options.pipeline_options(jobs=1),
+                                     prepare=staged)
     except Exception as exc:  # noqa: BLE001 - reported for this entry, the run goes on
         return (), _sorted(found + (errors.error(
             "SW411", f"internal error compiling entry {entry.id or entry.number}: "
@@ -268,7 +278,10 @@ def _clip_name(entry: Entry) -> str:
     return str(entry.id) if entry.id else "sign-1"
 
 
-def _renamed(clip: Clip, name: str) -> Clip:
+def _renamed(clip, name: str):
+    """``clip`` (a Clip or a StagedAnimation) named ``name``."""
+    if isinstance(clip, StagedAnimation):
+        return clip.renamed(name, json_text)
     return clip if clip.name == name else dataclasses.replace(clip, name=name)
 
 
@@ -338,10 +351,14 @@ def _resumed(document: Document, entry: Entry, core: dict, path: Path) -> dict:
                         unrealised=core["unrealised"], resumed=True, status=core["status"])
 
 
-def _skeleton_glb(job: Job, clips: Sequence[Clip], stamp: dict) -> bytes:
-    """The .glb of ``emit_gltf(skeleton, clips)`` with ``stamp`` in its asset, written straight
-    from the clip-by-clip writer, with the skeleton's part of the file made once per avatar
-    (kept in its memo) rather than once per entry."""
+def _stager(job: Job) -> Callable[[Clip], StagedAnimation]:
+    """What makes a clip ready for :func:`_skeleton_glb`'s writer (made once per avatar)."""
+    return _skeleton_parts(job)[2]
+
+
+def _skeleton_parts(job: Job):
+    """The skeleton's head (document, buffer, nodes), its members serialised once and the
+    writer's stager, kept in the avatar's memo: the same for every entry's file."""
     memo = getattr(job.avatar, "memo", {})
     if "skeleton_head" not in memo:
         memo["skeleton_head"] = head(job.avatar.skeleton)
@@ -349,12 +366,20 @@ def _skeleton_glb(job: Job, clips: Sequence[Clip], stamp: dict) -> bytes:
         document = memo["skeleton_head"][0]
         memo["skeleton_json"] = {key: (document[key], json_text(document[key]))
                                  for key in ("nodes", "skins", "scenes")}
-    document, blob, index = memo["skeleton_head"]
+        memo["skeleton_stager"] = GltfWriter(*memo["skeleton_head"]).stager()
+    return memo["skeleton_head"], memo["skeleton_json"], memo["skeleton_stager"]
+
+
+def _skeleton_glb(job: Job, clips: Sequence[StagedAnimation], stamp: dict) -> bytes:
+    """The .glb of ``emit_gltf(skeleton, clips)`` (clips made ready by :func:`_stager`) with
+    ``stamp`` in its asset, written straight from the clip-by-clip writer, with the
+    skeleton's part of the file made once per avatar rather than once per entry."""
+    (document, blob, index), known, _ = _skeleton_parts(job)
     writer = GltfWriter(resume.stamped(document, stamp), blob, index)
     for clip in clips:
-        writer.add(clip)
+        writer.add_staged(clip)
     out = io.BytesIO()
-    writer.write(out, known=memo["skeleton_json"])
+    writer.write(out, known=known)
     return out.getvalue()
 
 

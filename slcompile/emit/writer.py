@@ -26,6 +26,7 @@ import functools
 import io
 import itertools
 import json
+import re
 import struct
 import tempfile
 from collections.abc import Callable, Mapping
@@ -63,13 +64,22 @@ def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, s
     object (the same bytes, without serialising a skeleton's nodes once per file)."""
     marks = {key: f"\u0001{key}" for key, (member, _) in known.items()
              if value.get(key) is member}
-    text = json_text({**value, **marks})
-    pairs = {key: json_text(key) + ":" + json_text(mark) for key, mark in marks.items()}
-    if any(text.count(pair) != 1 for pair in pairs.values()):
+    pieces = _cut_at_marks(json_text({**value, **marks}), marks)
+    if pieces is None:
         return json_text(value)  # a member elsewhere holds a mark too: serialised whole
-    for key, pair in pairs.items():
-        text = text.replace(pair, json_text(key) + ":" + known[key][1], 1)
-    return text
+    return "".join(piece if isinstance(piece, str) else known[piece[0]][1] for piece in pieces)
+
+
+def _cut_at_marks(text: str, marks: Mapping[str, str]) -> list[str | tuple[str]] | None:
+    """``text`` (JSON) cut where the JSON string of each of ``marks`` (name -> mark) is: its
+    pieces in order, ``(name,)`` where the mark was; None unless every mark is there once."""
+    written = {json_text(mark): name for name, mark in marks.items()}
+    if any(text.count(mark) != 1 for mark in written):
+        return None
+    if not written:
+        return [text]
+    cut = re.split("(" + "|".join(map(re.escape, written)) + ")", text)
+    return [piece if k % 2 == 0 else (written[piece],) for k, piece in enumerate(cut)]
 
 
 class _Store:
@@ -251,6 +261,7 @@ class GltfWriter:
             raise ValueError("fmt must be glb or gltf")
         placed = ["accessors", *(["animations"] if self._animations.count else []),
                   *(["uri"] if fmt == "gltf" else [])]
+        known = known or {}
         for attempt in itertools.count():  # marks that occur nowhere else in the head's JSON
             suffix = str(attempt) if attempt else ""
             marks = {"accessors": "\u0001A" + suffix, "animations": "\u0001B" + suffix,
@@ -258,31 +269,35 @@ class GltfWriter:
             buffer: dict[str, Any] = {"byteLength": self._length}
             if fmt == "gltf":
                 buffer["uri"] = marks["uri"]
-            frame = json_text_spliced({**self._document(marks["accessors"],
-                                                        marks["animations"]),
-                                       "buffers": [buffer]}, known or {})
-            if all(frame.count(json_text(marks[name])) == 1 for name in placed):
+            document = {**self._document(marks["accessors"], marks["animations"]),
+                        "buffers": [buffer]}
+            spliced = [key for key, (member, _) in known.items() if document.get(key) is member]
+            for key in spliced:  # written before: spliced in as text
+                document[key] = marks[key] = f"\u0001K{key}{suffix}"
+            frame = _cut_at_marks(json_text(document),
+                                  {name: marks[name] for name in placed + spliced})
+            if frame is not None:
                 break
         pieces: list[bytes | _Store | tuple] = []
-        rest = frame
-        for name in placed:
-            before, rest = rest.split(json_text(marks[name]), 1)
-            pieces.append(before.encode())
-            if name == "accessors":
+        for piece in frame:
+            if isinstance(piece, str):
+                pieces.append(piece.encode())
+            elif piece[0] == "accessors":
                 head = self._accessors_text("")
                 joiner = "," if len(head) > 2 and self._accessors.count else ""
                 pieces.append((head[:-1] + joiner).encode())
                 pieces.append(self._accessors.text)
                 pieces.append(b"]")
-            elif name == "animations":
+            elif piece[0] == "animations":
                 pieces.append(b"[")
                 pieces.append(self._animations.text)
                 pieces.append(b"]")
-            else:
+            elif piece[0] == "uri":
                 pieces.append(b'"' + DATA_URI.encode())
                 pieces.append(("base64",))
                 pieces.append(b'"')
-        pieces.append(rest.encode())
+            else:
+                pieces.append(known[piece[0]][1].encode())
         base64_size = 4 * -(-self._length // 3)
         size = sum(_size(p, base64_size) for p in pieces)
         if fmt == "gltf":

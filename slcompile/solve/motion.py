@@ -33,7 +33,7 @@ from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
 __all__ = ["BATCH", "MotionOptions", "SolvedSign", "frames_to_add", "keyed_groups", "solve_plans",
-           "stretched"]
+           "solved_one_by_one", "stretched"]
 
 BATCH = 512
 """Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
@@ -89,7 +89,13 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
                 options: MotionOptions = MotionOptions()) -> list[SolvedSign]:
     """Every plan solved and timed (order kept), ``BATCH`` plans at a time (the batched
     solver's arrays grow with the batch; this keeps memory flat in the number of signs)."""
-    done: list[SolvedSign] = []
+    return list(solved_one_by_one(plans, body, options))
+
+
+def solved_one_by_one(plans: Sequence[Plan], body: BodyModel,
+                      options: MotionOptions = MotionOptions()) -> Iterator[SolvedSign]:
+    """:func:`solve_plans` handing out each sign as it is finished: a caller that turns it
+    into what it keeps (a clip, a file) holds a batch's densified keys one sign at a time."""
     for start in range(0, len(plans), BATCH):
         chunk = plans[start:start + BATCH]
         samples = {(i, side): plan_samples(plan, side) for i, plan in enumerate(chunk)
@@ -99,9 +105,9 @@ def solve_plans(plans: Sequence[Plan], body: BodyModel,
         del samples, solved  # laid out: what a batch holds at its peak is its keys
         laid = _cleared(laid, body, options)
         for i, keys in enumerate(_densified(laid, options.fps)):
-            done.append(_finish(*_slowed(laid[i], *keys), body, options))
+            finished = _finish(*_slowed(laid[i], *keys), body, options)
             laid[i] = None  # finished (the densifying never looks back)
-    return done
+            yield finished
 
 
 # --- laying a sign out in time ---------------------------------------------------------------
