@@ -94,12 +94,14 @@ class CompileOptions:
 
 class Compiled(NamedTuple):
     """The clips of the documents (one per compiled sign, then ``sentence``), every
-    diagnostic by document (in the documents' order), and the names of the signs that could
-    not be compiled."""
+    diagnostic by document (in the documents' order), the names of the signs that could
+    not be compiled, and by document the keys of the symbols no rule of the analysis
+    realises, by entry number (entries with none left out; each is also reported)."""
 
     clips: tuple[Clip, ...]
     per_document: tuple[tuple[Diagnostic, ...], ...]
     failed: tuple[str, ...]
+    unrealised: tuple[dict[int, tuple[str, ...]], ...] = ()
 
     @property
     def diagnostics(self) -> tuple[Diagnostic, ...]:
@@ -125,13 +127,15 @@ class _Done(NamedTuple):
     signs: tuple[SolvedSign, ...]
     pauses: tuple[float, ...]
     failed: tuple[str, ...]
+    unrealised: tuple[tuple[int, tuple[str, ...]], ...]
 
 
 def compile_documents(documents: Sequence[Document], body: BodyModel,
                       options: CompileOptions = CompileOptions(),
                       keyframes: SignKeyframes | None = None, *,
                       on_clip: Callable[[Any], None] | None = None,
-                      prepare: Callable[[Clip], Any] | None = None) -> Compiled:
+                      prepare: Callable[[Clip], Any] | None = None,
+                      names_per_entry: bool = False) -> Compiled:
     """Compile the signs of ``documents`` (in order) into clips on ``body``; with
     ``options.jobs`` > 1 the entries are shared among that many worker processes (the result
     is the same, byte for byte).  With ``on_clip``, each clip goes to it as soon as it is made
@@ -139,20 +143,25 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
     done ``PART_ENTRIES`` entries at a time, so memory stays flat in the number of signs
     (except for the signs of a text, which its sentence needs).  With ``prepare`` (picklable),
     each clip is replaced by ``prepare(clip)`` where it is made (in the worker process: what
-    comes back may be cheaper to send than the clip) before it is taken or kept."""
+    comes back may be cheaper to send than the clip) before it is taken or kept.  Signs are
+    named uniquely among all the documents' signs, or with ``names_per_entry`` only among
+    their entry's (each as compiling that entry alone names it, in clips and diagnostics: for
+    a caller writing each entry's clips to a file of its own)."""
     keyframes = keyframes if keyframes is not None else load_keyframes()
     kept: list[Clip] = []
     take = on_clip if on_clip is not None else kept.append
     texts = any(document.format in TEXT_FORMATS for document in documents)
     for_sentence = options.sentence and texts
     per_document: list[list[Diagnostic]] = [list(d.diagnostics) for d in documents]
+    unrealised: list[dict[int, tuple[str, ...]]] = [{} for _ in documents]
     solved: list[SolvedSign] = []
     gaps: list[float] = []
     failed: list[str] = []
     taken: set[str] = set()
-    for result in _results(_parts(documents), body, options, keyframes,
+    for result in _results(_parts(documents, names_per_entry), body, options, keyframes,
                            for_sentence, prepare):
         per_document[result.document].extend(result.diagnostics)
+        unrealised[result.document].update(result.unrealised)
         taken.update(result.names)
         for clip in result.clips:
             take(clip)
@@ -166,7 +175,8 @@ def compile_documents(documents: Sequence[Document], body: BodyModel,
         motion = MotionOptions(fps=options.fps, speed=options.speed)
         sentence = sentence_clip(unique_name("sentence", taken), solved, gaps, body, motion)
         take(prepare(sentence) if prepare is not None else sentence)
-    return Compiled(tuple(kept), tuple(tuple(f) for f in per_document), tuple(failed))
+    return Compiled(tuple(kept), tuple(tuple(f) for f in per_document), tuple(failed),
+                    tuple(unrealised))
 
 
 def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
@@ -232,9 +242,10 @@ def _finer_tail(parts: list[_Part], jobs: int) -> list[_Part]:
     return parts[:-jobs] + cut if cut else parts
 
 
-def _parts(documents: Sequence[Document]) -> list[_Part]:
+def _parts(documents: Sequence[Document], names_per_entry: bool = False) -> list[_Part]:
     """The documents' entries in slices of ``PART_ENTRIES``, with the clip name of each of
-    their signs (given in input order, so that they do not depend on how the work is shared)."""
+    their signs (given in input order, so that they do not depend on how the work is shared;
+    unique among all, or ``names_per_entry`` among their entry's)."""
     taken: set[str] = set()
     number = 0
     parts = []
@@ -243,6 +254,8 @@ def _parts(documents: Sequence[Document]) -> list[_Part]:
             entries = document.entries[start:start + PART_ENTRIES]
             names: dict[tuple[int, int], str] = {}
             for entry in entries:
+                if names_per_entry:
+                    taken, number = set(), 0
                 for position, item in enumerate(entry.items):
                     if isinstance(item, Sign):
                         number += 1
@@ -266,7 +279,13 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
     plans: list[Plan] = []
     pauses: list[float] = []
     failed: list[str] = []
+    unrealised = []
     for entry in part.entries:
+        keys = tuple(item.symbols[i].key for position, item in enumerate(entry.items)
+                     if isinstance(item, Sign)
+                     for i in checked.readings[(entry.number, position)].unrealised)
+        if keys:
+            unrealised.append((entry.number, keys))
         pause = 0.0
         for position, item in enumerate(entry.items):
             if isinstance(item, Punctuation):
@@ -296,7 +315,7 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
         if for_sentence:
             signs.append(sign)
     return _Done(part.document, tuple(found), tuple(clips), tuple(names), tuple(signs),
-                 tuple(pauses), tuple(failed))
+                 tuple(pauses), tuple(failed), tuple(unrealised))
 
 
 def _name(entry: Entry, number: int) -> str:

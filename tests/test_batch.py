@@ -211,6 +211,26 @@ def test_an_entry_file_is_the_entry_compiled_alone(tmp_path):
         assert document == expected
 
 
+
+def test_an_entry_is_reported_as_compiled_alone_whatever_shares_its_task(tmp_path):
+    """Entries that would get the same sign name are reported by their own name, as
+    compiling each alone names them, whether they share a task or not (the signs of one
+    compile are named uniquely: a task's other entries once showed in the report as
+    ``Mr.-2``, ``Mr.-3``...)."""
+    source = tmp_path / "same.fsw"
+    nothing = "AS37806M518x529S37806481x471"  # a limb length alone: nothing for the body
+    source.write_text(nothing + "\n" + HELLO + "\n" + nothing + "\n")
+    reports = []
+    for chunk in ("3", "1"):
+        report = tmp_path / f"r{chunk}.jsonl"
+        batch(str(source), "-o", str(tmp_path / chunk), "--quiet", "--chunk-entries", chunk,
+              "--report", str(report))
+        reports.append([{k: v for k, v in r.items() if k not in ("seconds", "output")}
+                        for r in read_report(report)])
+    assert reports[0] == reports[1]
+    messages = [d["message"] for r in reports[0] for d in r["diagnostics"] if d["code"] == "SW401"]
+    assert messages == ["sign sign-1 has nothing the body can do"] * 2
+
 def test_an_entry_file_is_the_stamped_gltf_of_its_clips_byte_for_byte():
     """The entry file written straight from the clip-by-clip writer (the skeleton's part
     serialised once per avatar and spliced in) is the emitted glTF with the stamp in its

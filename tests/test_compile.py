@@ -194,6 +194,28 @@ def test_dictionaries_get_no_sentence():
     assert len({c.name for c in compiled.clips}) == len(compiled.clips), "unique names"
 
 
+
+def test_names_per_entry_and_the_unrealised_symbols_by_entry():
+    """Signs are named uniquely among all the documents' signs, or as each entry alone would
+    name them; the symbols the analysis does not realise come back by entry, as the
+    analysis lists them (entries with none left out)."""
+    from slcompile.analyse import analyse
+
+    # the dev dictionary's "objectives": a contact written far from every hand (SW303)
+    far = ("M543x568S10018463x480S10011481x464S2c300489x496S20500459x433S20500459x449"
+           "S20500459x464S22c14457x526S22c04490x526S2c400503x496")
+    document = parse(f"{HELLO}\n{far}\n{HELLO}", fmt="fsw")
+    body = BodyModel(MAN.skeleton)
+    unique = compile_documents([document], body, CompileOptions(sentence=False))
+    alone = compile_documents([document], body, CompileOptions(sentence=False),
+                              names_per_entry=True)
+    assert [c.name for c in unique.clips] == ["sign-1", "sign-2", "sign-3"]
+    assert [c.name for c in alone.clips] == ["sign-1"] * 3
+    sign = document.entries[1].signs[0]
+    expected = tuple(sign.symbols[i].key for i in analyse(sign, entry=2).unrealised)
+    assert expected == ("S20500",)
+    assert unique.unrealised == alone.unrealised == ({2: expected},)
+
 def duration(clip) -> float:
     inner = [s for s in clip.extras["segments"] if s["kind"] != "transition"]
     return inner[-1]["t1"] - inner[0]["t0"]

@@ -15,7 +15,7 @@ from gltf_tools import accessor, read_glb
 from slcompile.emit import writer as writer_module
 from slcompile.emit.gltf import GltfOutput, emit_gltf, head
 from slcompile.emit.mesh import bone_mesh
-from slcompile.emit.writer import GltfWriter, json_text
+from slcompile.emit.writer import GltfWriter
 from slcompile.ir.pose import Clip, ClipError, JointKeys, Track
 from test_emit_gltf import CLIPS, SKELETON
 
@@ -156,15 +156,3 @@ def test_a_head_holding_the_writers_marks_is_written_as_in_memory(fmt):
                              "asset": {**emitted.document["asset"], "extras": odd}},
                             emitted.blob)
         assert out.getvalue() == (wanted.glb() if fmt == "glb" else wanted.gltf().encode())
-
-
-def test_a_staged_clip_renamed_is_the_clip_renamed_staged():
-    """Renaming a staged animation (as a batch names an entry's clip) gives what staging the
-    renamed clip gives, whatever the names hold (quotes, ``%``, non-ASCII), and names it so."""
-    document, blob, index = head(SKELETON)
-    stager = GltfWriter(document, blob, index).stager()
-    clip = CLIPS[0]
-    for name in ("hello", 'say "hi" 100%d', "здравствуйте", "x" * 300, clip.name):
-        renamed = stager(clip).renamed(name, json_text)
-        assert renamed == stager(dataclasses.replace(clip, name=name))
-        assert renamed.renamed(clip.name, json_text) == stager(clip)

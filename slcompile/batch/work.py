@@ -3,9 +3,10 @@ write each entry's .glb (or the slice's bundle) as soon as it is made.
 
 A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller
 when there are several workers; or a bundle's part, the same whatever ``--jobs`` is).  A
-sign's clip does not depend on the signs solved with it, so each entry's file is, byte for
-byte, what compiling that entry alone gives, on the avatar's skeleton: its clip is named by its gloss, else its id, else
-``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
+sign's clip does not depend on the signs solved with it, and its signs are named as alone
+(``names_per_entry``), so each entry's file and report line are, byte for byte, what
+compiling that entry alone gives, on the avatar's skeleton: its clip is named by its gloss,
+else its id, else ``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
 are compiled together; an entry with several (a text) alone, with its ``sentence``; an entry
 without a sign is reported (SW410).  A failure inside the compiler is retried entry by entry,
 so that only the entry that causes it is lost (SW411).
@@ -122,15 +123,14 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
     compiled = _compile(job, document, entries, _stager(job))
     share = (time.perf_counter() - started) / max(1, len(entries))
     records = []
-    for entry, path, print_, stamp, (clips, found) in zip(entries, paths, prints, stamps,
-                                                         compiled):
+    for entry, path, print_, stamp, (clips, found, unrealised) in zip(entries, paths, prints,
+                                                                     stamps, compiled):
         if stamp is not None:
             records.append(_resumed(document, entry, stamp, path))
             continue
         started = time.perf_counter()
         found = list(found)
         output = size = None
-        unrealised = _unrealised(job, entry, found)
         if clips:
             core = _core(found, True, unrealised)
             data = _skeleton_glb(job, clips, {"fingerprint": print_, "records": [core]})
@@ -159,10 +159,9 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
     cores, founds, unrealised_of, has_clips = [], [], [], []
     chunk = job.chunk_entries
     for start in range(0, len(entries), chunk):
-        for entry, (entry_clips, found) in zip(entries[start:start + chunk],
-                                               _compile(job, document,
-                                                        entries[start:start + chunk])):
-            unrealised = _unrealised(job, entry, found)
+        chunk_entries = entries[start:start + chunk]
+        for entry, (entry_clips, found, unrealised) in zip(
+                chunk_entries, _compile(job, document, chunk_entries)):
             clips.extend(_bundle_names(entry_clips, taken))
             founds.append(list(found))
             unrealised_of.append(unrealised)
@@ -188,11 +187,11 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
 
 def _compile(job: Job, document: Document, entries: Sequence[Entry],
              staged: Callable[[Clip], StagedAnimation] | None = None
-             ) -> list[tuple[tuple[Any, ...], tuple[Diagnostic, ...]]]:
-    """Each entry's clips (as compiling it alone names them) and diagnostics, in order; with
-    ``staged`` (:meth:`GltfWriter.stager`), each clip made ready for a writer as it is solved
-    (a task then never holds its clips' keys)."""
-    results: dict[int, tuple[tuple[Any, ...], tuple[Diagnostic, ...]]] = {}
+             ) -> list[tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]]:
+    """Each entry's clips (as compiling it alone names them), diagnostics and unrealised
+    symbols (their keys), in order; with ``staged`` (:meth:`GltfWriter.stager`), each clip
+    made ready for a writer as it is solved (a task then never holds its clips' keys)."""
+    results: dict[int, tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]] = {}
     single = [e for e in entries if len(e.signs) == 1]
     if single:
         try:
@@ -212,17 +211,18 @@ def _compile_together(job: Job, document: Document, entries: Sequence[Entry],
 
     compiled = compile_documents([Document(document.name, document.format, tuple(entries), ())],
                                  _body(job), job.options.pipeline_options(sentence=False, jobs=1),
-                                 prepare=staged)
+                                 prepare=staged, names_per_entry=True)
     by_entry: dict[int | None, list[Diagnostic]] = {}
     for diagnostic in compiled.diagnostics:
         by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
     clips = iter(compiled.clips)
+    unrealised = compiled.unrealised[0]
     results = {}
     for entry in entries:
         found = _parse_diagnostics(document, entry) + tuple(by_entry.get(entry.number, ()))
         failed = any(d.code == "SW401" for d in found)
-        clip = () if failed else (_renamed(next(clips), _clip_name(entry)),)
-        results[entry.number] = (clip, _sorted(found))
+        clip = () if failed else (next(clips),)
+        results[entry.number] = (clip, _sorted(found), list(unrealised.get(entry.number, ())))
     if next(clips, None) is not None or by_entry.get(None):
         raise RuntimeError("clips and entries do not match")  # retried entry by entry
     return results
@@ -234,21 +234,23 @@ def _compile_alone(job: Job, document: Document, entry: Entry,
 
     found = _parse_diagnostics(document, entry)
     if not entry.signs and any(d.is_error for d in found):
-        return (), _sorted(found)  # its errors say why it has no sign
+        return (), _sorted(found), []  # its errors say why it has no sign
     if not entry.signs:
         return (), _sorted(found + (errors.error(
             "SW410", f"entry {entry.id or entry.number} has nothing to compile: no sign",
-            entry.span, "give the entry a sign (FSW) term", entry.number),))
+            entry.span, "give the entry a sign (FSW) term", entry.number),)), []
     try:
         compiled = compile_documents([Document(document.name, document.format, (entry,), ())],
                                      _body(job), job.options.pipeline_options(jobs=1),
                                      prepare=staged)
     except Exception as exc:  # noqa: BLE001 - reported for this entry, the run goes on
-        return (), _sorted(found + (errors.error(
+        found += (errors.error(
             "SW411", f"internal error compiling entry {entry.id or entry.number}: "
             f"{type(exc).__name__}: {exc}", entry.span,
-            "please report this with the entry's text", entry.number),))
-    return tuple(compiled.clips), _sorted(found + compiled.diagnostics)
+            "please report this with the entry's text", entry.number),)
+        return (), _sorted(found), _unrealised(job, entry)
+    return (tuple(compiled.clips), _sorted(found + compiled.diagnostics),
+            list(compiled.unrealised[0].get(entry.number, ())))
 
 
 def _body(job: Job):
@@ -270,19 +272,6 @@ def _parse_diagnostics(document: Document, entry: Entry) -> tuple[Diagnostic, ..
 
 def _sorted(found) -> tuple[Diagnostic, ...]:
     return tuple(sorted(found, key=lambda d: (d.span.start if d.span else -1)))
-
-
-def _clip_name(entry: Entry) -> str:
-    if entry.glosses and entry.glosses[0].strip():
-        return entry.glosses[0].strip()
-    return str(entry.id) if entry.id else "sign-1"
-
-
-def _renamed(clip, name: str):
-    """``clip`` (a Clip or a StagedAnimation) named ``name``."""
-    if isinstance(clip, StagedAnimation):
-        return clip.renamed(name, json_text)
-    return clip if clip.name == name else dataclasses.replace(clip, name=name)
 
 
 def _bundle_names(clips: Sequence[Clip], taken: set[str]) -> list[Clip]:
@@ -310,17 +299,18 @@ def _entry_input(job: Job, index: int, entry: Entry) -> dict:
             "entry": entry.number, "offset": entry.span.start}
 
 
-def _unrealised(job: Job, entry: Entry, found: Sequence[Diagnostic]) -> list[str]:
-    """Keys of the symbols of the entry's signs that no rule of the analysis realises.  The
-    analysis reports each of them (SW307, or the warning that says why), so an entry without
-    a warning or error has none, and only the others are analysed again to list them."""
+def _unrealised(job: Job, entry: Entry) -> list[str]:
+    """Keys of the symbols of the entry's signs that no rule of the analysis realises, by
+    analysing them again (for an entry the compiler failed on; the others have them from
+    the compiler)."""
     from slcompile.analyse import analyse
 
-    if not any(d.severity.value != "note" for d in found):
-        return []
     keys = []
     for sign in entry.signs:
-        reading = analyse(sign, left_handed=job.options.left_handed, entry=entry.number)
+        try:
+            reading = analyse(sign, left_handed=job.options.left_handed, entry=entry.number)
+        except Exception:  # noqa: BLE001 - the analysis itself failed: SW411 says so
+            continue
         keys.extend(sign.symbols[i].key for i in reading.unrealised)
     return keys
 

@@ -41,8 +41,7 @@ class StagedAnimation(NamedTuple):
     array of the clip once, in the order they are first used; their float32 little-endian
     bytes one after another in ``data``), and the animation object's JSON ``text`` (compact,
     sorted keys, every other ``%`` doubled) with a ``%d`` for each accessor index, array
-    ``slots[i]``'s going in the i-th.  Made for one skeleton's nodes (``index``); it can be
-    :meth:`renamed`.
+    ``slots[i]``'s going in the i-th.  Made for one skeleton's nodes (``index``).
 
     Each array is a plain tuple ``(key, view, end, accessor)`` (tens of thousands a worker
     sends back: a class's instances would cost far more to unpickle): ``key`` is a digest of
@@ -56,21 +55,10 @@ class StagedAnimation(NamedTuple):
     arrays: tuple[tuple[bytes, str, int, str], ...]
     text: str
     slots: tuple[int, ...]
-    name_span: tuple[int, int]
-    """Where in ``text`` the name's JSON is."""
 
     def text_with(self, accessors: list[int]) -> str:
         """The animation's JSON text with array i's accessor index ``accessors[i]``."""
         return self.text % tuple([accessors[slot] for slot in self.slots])
-
-    def renamed(self, name: str, text_of: Callable[[Any], str]) -> StagedAnimation:
-        """The same animation named ``name`` (its JSON written by ``text_of``)."""
-        if name == self.name:
-            return self
-        start, end = self.name_span
-        written = text_of(name).replace("%", "%%")
-        return self._replace(name=name, text=self.text[:start] + written + self.text[end:],
-                             name_span=(start, start + len(written)))
 
 
 class _Keys(NamedTuple):
@@ -131,13 +119,11 @@ def staged_animation(clip: Clip, index: Mapping[str, int],
     channels.sort(key=lambda c: c[:2])
     channel_text = ",".join([_CHANNEL_TEXT % (i, c[0], c[2]) for i, c in enumerate(channels)])
     sampler_text = ",".join([_SAMPLER_TEXT % c[5] for c in channels])
-    before_name = (f'{{"channels":[{channel_text}],'
-                   f'"extras":{text_of(clip.extras).replace("%", "%%")},"name":')
-    name = text_of(clip.name).replace("%", "%%")
-    text = f'{before_name}{name},"samplers":[{sampler_text}]}}'
+    text = (f'{{"channels":[{channel_text}],'
+            f'"extras":{text_of(clip.extras).replace("%", "%%")},'
+            f'"name":{text_of(clip.name).replace("%", "%%")},"samplers":[{sampler_text}]}}')
     slots = tuple([number for c in channels for number in (c[3], c[4])])
-    return StagedAnimation(clip.name, b"".join(pieces), tuple(arrays), text, slots,
-                           (len(before_name), len(before_name) + len(name)))
+    return StagedAnimation(clip.name, b"".join(pieces), tuple(arrays), text, slots)
 
 
 def _accessor_text(count: int, accessor_type: str, bounds: Bounds) -> str:
