@@ -39,10 +39,12 @@ BATCH = 512
 """Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
 batch, whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512
 takes about 20% less CPU than 128, and about 60 MB more at the peak; 1,536 is slower again."""
-DENSIFY_SIGNS = 128
+DENSIFY_SIGNS = 64
 """Signs densified, or checked for the torso between keys, in one call: densified keys and
 followed paths are many (every joint, float64), so a whole batch at once would hold about
-100 MB more at its peak; at 128 the calls still cost little."""
+100 MB more at its peak.  64 takes no more time than 128 (on 2,048 entries: 1.58 and 1.59
+ms a sign) and 15 MB less at a batch's peak (the batch command's process tree: 244 MB
+against 283 MB with --jobs 2)."""
 CLEARANCE_ROUNDS = 2
 """Rounds of via poses: the second checks the ways to and from the first round's vias."""
 
