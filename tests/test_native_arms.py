@@ -80,3 +80,31 @@ def test_the_c_chain_is_the_reference_to_rounding(tip):
     assert names[0] not in rotations  # the root at rest: its rest position in every row
     np.testing.assert_array_equal(positions[names[0]],
                                   np.tile(SKELETON[names[0]].center, (rows, 1)))
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_scoring_for_the_lowest_only_keeps_each_rows_lowest(side):
+    """Candidates left unfinished because their swivel and shoulder clamp alone cost more
+    than a candidate of their row before them: each row's lowest candidate, its score and
+    its arm are those of scoring every candidate in full, to the bit, for rows of their own
+    and for pairs (as the solver's second round gives them)."""
+    g = _batch(side, 400, 5, False)
+    rows = np.arange(400)
+    candidates = np.arange(len(SWIVELS) * len(TWISTS))
+    full, arm = _scored(g, rows, candidates)
+    lowest, kept = _scored(g, rows, candidates, lowest_only=True)
+    unfinished = np.isinf(lowest)
+    assert 0.2 < unfinished.mean() < 1 and not np.isinf(full).any()
+    assert np.all(full[unfinished] > full.min(axis=0)[np.nonzero(unfinished)[1]])
+    best = full.argmin(axis=0)
+    assert np.array_equal(lowest.argmin(axis=0), best)
+    assert np.array_equal(lowest[best, rows], full[best, rows])
+    picked = best * len(rows) + rows
+    for key in arm:
+        assert np.array_equal(kept[key][picked], arm[key][picked]), key
+    assert np.isnan(kept["limited_wr"][unfinished.ravel()]).all()
+    paired_rows, paired = np.repeat(rows[:50], 6), np.tile(candidates[::17][:6], 50)
+    full, _ = _scored(g, paired_rows, paired, paired=True)
+    lowest, _ = _scored(g, paired_rows, paired, paired=True, lowest_only=True)
+    assert np.array_equal(full.reshape(50, 6).argmin(axis=1), lowest.reshape(50, 6).argmin(axis=1))
+    assert np.array_equal(full.reshape(50, 6).min(axis=1), lowest.reshape(50, 6).min(axis=1))

@@ -83,7 +83,8 @@ def _load() -> ctypes.CDLL:
     library.arm_candidates.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
                                        _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
                                        _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
-                                       _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8]
+                                       _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8,
+                                       ctypes.c_void_p]
     library.arm_candidates.restype = None
     library.stored_rotations.argtypes = [_F64, ctypes.c_int64, _I64, ctypes.c_void_p]
     library.stored_rotations.restype = None
@@ -195,14 +196,16 @@ def chain_pose_rows(parents: np.ndarray, offsets: np.ndarray, rotated: np.ndarra
 
 def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.ndarray,
                    geometry: tuple[np.ndarray, ...], near: np.ndarray | None,
-                   swivels: np.ndarray, twists: np.ndarray, score: bool
+                   swivels: np.ndarray, twists: np.ndarray, score: bool, lowest_only: bool = False
                    ) -> dict[str, np.ndarray]:
     """``arms.c``'s ``arm_candidates``: for each pair (``rows[n]``, ``candidates[n]``) the arm
     (``psi``, ``theta``, ``q_sh``, ``q_wr``) and, with ``score``, its shoulder and wrist through
     the limits (``limited_sh``, ``limited_wr``) and its ``score``.  ``geometry`` is the batch's
     per-row distance (R,), target direction, elbow side and the side across it (R, 3 each) and
     hand in the clavicle's frame (R, 3, 3); ``near`` (R,) the pronations to stay near, or None.
-    See :func:`slcompile.solve.arms._arms`."""
+    With ``lowest_only``, a pair that cannot score below one of its row's before it is left
+    unfinished (score +infinity, ``limited_wr`` NaN): each row's lowest pair and score stay
+    what they are.  See :func:`slcompile.solve.arms._arms`."""
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     candidates = np.ascontiguousarray(candidates, dtype=np.int64)
     distance, t_hat, q_side, across, to_hand = (np.ascontiguousarray(a, dtype=np.float64)
@@ -221,13 +224,15 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
     # scratch: each row's flexion at no pronation, worked out by its first candidate
     first_bend, first_p = np.empty((len(distance), 5)), np.empty((len(distance), 3))
     first_done = np.zeros(len(distance), np.uint8)
+    row_best = np.full(len(distance), np.inf) if score and lowest_only else None
     _LIBRARY.arm_candidates(
         ctypes.byref(constants), count, _at(rows), _at(candidates), _at(distance), _at(t_hat),
         _at(q_side), _at(across), _at(to_hand), None if near_array is None else _at(near_array),
         _at(swivels), len(swivels), _at(twists), int(score),
         *(_at(a) for a in (out["psi"], out["theta"], out["q_sh"], out["q_wr"])),
         *(_at(scored.get(key, spare)) for key in ("limited_sh", "limited_wr", "score")),
-        _at(first_bend), _at(first_p), _at(first_done))
+        _at(first_bend), _at(first_p), _at(first_done),
+        None if row_best is None else _at(row_best))
     return {**out, **scored}
 
 

@@ -170,7 +170,13 @@ static double axes_error(const ArmConstants *k, const double wanted[3][3], const
  * psi, flexion theta, shoulder and wrist rotations q_sh, q_wr (w, x, y, z).  With score set,
  * also those through the limits and the candidate's score.  first_bend (rows) and first_p
  * (rows, 3) are scratch, with first_done (rows) zero on entry: a row's flexion at no
- * pronation, the same for all its candidates, is worked out once. */
+ * pronation, the same for all its candidates, is worked out once.
+ *
+ * With row_best (rows, +infinity on entry; NULL for none), a pair whose score cannot come
+ * below the lowest of its row's pairs before it is not finished: its swivel's and shoulder
+ * clamp's costs alone (which rounding keeps at or below the whole score, the wrist's error
+ * being >= 0) are above that lowest, so its score is set to +infinity and its wrist through
+ * the limits to NaN.  Which pair of a row scores lowest, and that score, are unchanged. */
 void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                     const int64_t *candidates, const double *distance, const double *t_hat,
                     const double *q_side, const double *across, const double *to_hand,
@@ -178,7 +184,7 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                     const double *twists, int score, double *psi_out, double *theta_out,
                     double *q_sh, double *q_wr, double *limited_sh, double *limited_wr,
                     double *score_out, double *first_bend, double *first_p,
-                    uint8_t *first_done) {
+                    uint8_t *first_done, double *row_best) {
     double cos_swivel[swivel_count], sin_swivel[swivel_count];  /* the elbow's turn */
     for (int64_t c = 0; c < swivel_count; c++) {
         cos_swivel[c] = cos(k->sense * swivels[c]);
@@ -243,12 +249,19 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
         quaternion_of((const double (*)[3])r_wrist, q_wr + 4 * n);
         if (!score) continue;
         limited(k, &k->shoulder, q_sh + 4 * n, limited_sh + 4 * n);
-        limited(k, &k->wrist, q_wr + 4 * n, limited_wr + 4 * n);
         const double *asked = q_sh + 4 * n, *got = limited_sh + 4 * n;
         double agree = fabs(asked[0] * got[0] + asked[1] * got[1] + asked[2] * got[2]
                             + asked[3] * got[3]);
         double shoulder_clamp = 2 * acos(clip(agree, -1.0, 1.0));
+        if (row_best && k->shoulder_clamp_cost * shoulder_clamp + k->swivel_cost * fabs(turn)
+                            > row_best[row]) {
+            score_out[n] = INFINITY;
+            for (int i = 0; i < 4; i++) limited_wr[4 * n + i] = NAN;
+            continue;
+        }
+        limited(k, &k->wrist, q_wr + 4 * n, limited_wr + 4 * n);
         score_out[n] = axes_error(k, (const double (*)[3])r_wrist, limited_wr + 4 * n)
                        + k->shoulder_clamp_cost * shoulder_clamp + k->swivel_cost * fabs(turn);
+        if (row_best && score_out[n] < row_best[row]) row_best[row] = score_out[n];
     }
 }

@@ -258,7 +258,7 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
                       np.zeros(0, int))
     coarse = np.arange(0, len(SWIVELS), COARSE)
     first = np.concatenate([coarse, len(SWIVELS) + coarse])
-    score, arm = _scored(geometry, free_rows, first)
+    score, arm = _scored(geometry, free_rows, first, lowest_only=True)
     best = np.argmin(score, axis=0)
     lowest = score[best, np.arange(len(free_rows))]
     chosen = {key: value.reshape((len(first), len(free_rows)) + value.shape[1:])[
@@ -367,7 +367,7 @@ def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarra
     and keep, in ``chosen`` and ``lowest``, those that score lower."""
     count = candidates.shape[1]
     score, arm = _scored(geometry, np.tile(free_rows[which], count), candidates.T.ravel(),
-                         paired=True)
+                         paired=True, lowest_only=True)
     score = score.reshape(count, len(which))
     better = np.argmin(score, axis=0)
     picked = better * len(which) + np.arange(len(which))
@@ -419,8 +419,8 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
                                  TWISTS_ARRAY, score=False)
 
 
-def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool = False
-            ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool = False,
+            lowest_only: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Every candidate of ``candidates`` for every row of ``rows`` (candidate-major; or, when
     ``paired``, candidate i for row i only): the score (len(candidates), len(rows); flat
     when paired) and the arms, with their shoulder and wrist through the limits
@@ -428,9 +428,13 @@ def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool
     wrist's limits (the larger of its finger and palm errors plus ``LESSER_AXIS_WEIGHT`` x the
     smaller, as a viewer reads a clamped wrist, plus ``UNREAD_COST`` for each past
     ``READ_LIMIT``) + ``SHOULDER_CLAMP_COST`` x the shoulder's clamp (radians) +
-    ``SWIVEL_COST`` x the swivel's offset (in C: ``slcompile/native/arms.c``)."""
+    ``SWIVEL_COST`` x the swivel's offset (in C: ``slcompile/native/arms.c``).  With
+    ``lowest_only`` (for a caller that takes each row's lowest alone), a candidate whose
+    swivel and shoulder clamp already cost more than one of its row's before it is not
+    finished: its score is +infinity (and its wrist's limited rotation NaN)."""
     every = candidates if paired else np.repeat(candidates, len(rows))
     arm = native.arm_candidates(g.constants, rows if paired else np.tile(rows, len(candidates)),
-                                every, g.rows, g.near, SWIVELS_ARRAY, TWISTS_ARRAY, score=True)
+                                every, g.rows, g.near, SWIVELS_ARRAY, TWISTS_ARRAY, score=True,
+                                lowest_only=lowest_only)
     score = arm.pop("score")
     return (score if paired else score.reshape(len(candidates), len(rows))), arm
