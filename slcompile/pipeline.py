@@ -7,7 +7,7 @@ import contextlib
 import copyreg
 import gc
 import multiprocessing
-from collections import deque
+from collections import Counter, deque
 from concurrent.futures import ProcessPoolExecutor
 from types import MappingProxyType
 from dataclasses import dataclass
@@ -265,27 +265,30 @@ def _parts(documents: Sequence[Document], names_per_entry: bool = False) -> list
     return parts
 
 
-def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: bool,
-                  prepare: Callable[[Clip], Any] | None = None,
-                  keyframes: SignKeyframes | None = None,
-                  body: BodyModel | None = None) -> _Done:
-    """Check, resolve and solve one slice of entries (in a worker process or in this one);
-    the solved signs come back too when a sentence needs them."""
-    keyframes = keyframes or _WORKER.get("keyframes") or load_keyframes()
-    body = body or _WORKER.get("body") or BodyModel(skeleton)
+class _Planned(NamedTuple):
+    """A part checked and resolved: its diagnostics, its plans with the entry number of each,
+    the pause before each plan, the signs that could not be compiled and the unrealised
+    symbols by entry."""
+
+    found: list[Diagnostic]
+    plans: list[Plan]
+    entries: list[int]
+    pauses: list[float]
+    failed: list[str]
+    unrealised: list[tuple[int, tuple[str, ...]]]
+
+
+def _planned(part: _Part, options: CompileOptions, keyframes: SignKeyframes) -> _Planned:
+    """Check and resolve one slice of entries."""
     checked = check(Document(part.name, part.format, part.entries, ()),
                     left_handed=options.left_handed)
-    found = list(checked.document.diagnostics)
-    plans: list[Plan] = []
-    pauses: list[float] = []
-    failed: list[str] = []
-    unrealised = []
+    done = _Planned(list(checked.document.diagnostics), [], [], [], [], [])
     for entry in part.entries:
         keys = tuple(item.symbols[i].key for position, item in enumerate(entry.items)
                      if isinstance(item, Sign)
                      for i in checked.readings[(entry.number, position)].unrealised)
         if keys:
-            unrealised.append((entry.number, keys))
+            done.unrealised.append((entry.number, keys))
         pause = 0.0
         for position, item in enumerate(entry.items):
             if isinstance(item, Punctuation):
@@ -294,28 +297,82 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
             name = part.names[(entry.number, position)]
             reading = checked.readings[(entry.number, position)]
             if not any(s for _, s in reading.timelines):
-                failed.append(name)
-                found.append(errors.error(
+                done.failed.append(name)
+                done.found.append(errors.error(
                     "SW401", f"sign {name} has nothing the body can do", item.span,
                     "write a hand, or a head, face or trunk symbol", entry.number))
                 continue
             gloss = entry.glosses[0] if entry.glosses else None
-            plans.append(resolve(item, reading, name=name, gloss=gloss, entry=entry.id,
-                                 keyframes=keyframes))
-            pauses.append(pause)
+            done.plans.append(resolve(item, reading, name=name, gloss=gloss, entry=entry.id,
+                                      keyframes=keyframes))
+            done.entries.append(entry.number)
+            done.pauses.append(pause)
             pause = 0.0
+    return done
+
+
+def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: bool,
+                  prepare: Callable[[Clip], Any] | None = None,
+                  keyframes: SignKeyframes | None = None,
+                  body: BodyModel | None = None) -> _Done:
+    """Check, resolve and solve one slice of entries (in a worker process or in this one);
+    the solved signs come back too when a sentence needs them."""
+    keyframes = keyframes or _WORKER.get("keyframes") or load_keyframes()
+    body = body or _WORKER.get("body") or BodyModel(skeleton)
+    planned = _planned(part, options, keyframes)
     clips, names, signs = [], [], []
     # each sign made into its clip (and prepared) as soon as it is solved: the part never
     # holds all of its signs' keys, their clips and what was prepared of them at once
-    for sign in solved_one_by_one(plans, body,
+    for sign in solved_one_by_one(planned.plans, body,
                                   MotionOptions(fps=options.fps, speed=options.speed)):
         clip = sign.clip()
         names.append(clip.name)
         clips.append(prepare(clip) if prepare is not None else clip)
         if for_sentence:
             signs.append(sign)
-    return _Done(part.document, tuple(found), tuple(clips), tuple(names), tuple(signs),
-                 tuple(pauses), tuple(failed), tuple(unrealised))
+    return _Done(part.document, tuple(planned.found), tuple(clips), tuple(names), tuple(signs),
+                 tuple(planned.pauses), tuple(planned.failed), tuple(planned.unrealised))
+
+
+class CompiledEntry(NamedTuple):
+    """One entry compiled by :func:`compile_entries`: its clips (or what ``prepare`` made of
+    them), the compiler's diagnostics of it (in source order; the parser's are the
+    document's) and the keys of its symbols that no rule of the analysis realises."""
+
+    entry: Entry
+    clips: tuple
+    diagnostics: tuple[Diagnostic, ...]
+    unrealised: tuple[str, ...]
+
+
+def compile_entries(document: Document, body: BodyModel,
+                    options: CompileOptions = CompileOptions(),
+                    keyframes: SignKeyframes | None = None, *,
+                    prepare: Callable[[Clip], Any] | None = None) -> Iterator[CompiledEntry]:
+    """Each entry of ``document`` compiled in this process, in order, as soon as its clips are
+    made (``PART_ENTRIES`` entries solved together, none held once handed out): for a caller
+    that writes each entry on its own, as a batch does.  No ``sentence`` is made, and the
+    signs are named as compiling each entry alone names them (``names_per_entry``)."""
+    keyframes = keyframes if keyframes is not None else load_keyframes()
+    motion = MotionOptions(fps=options.fps, speed=options.speed)
+    for part in _parts([document], names_per_entry=True):
+        planned = _planned(part, options, keyframes)
+        by_entry: dict[int, list[Diagnostic]] = {e.number: [] for e in part.entries}
+        for diagnostic in planned.found:
+            if diagnostic.entry not in by_entry:
+                raise ValueError(f"a diagnostic of no entry of the part: {diagnostic.code}")
+            by_entry[diagnostic.entry].append(diagnostic)
+        unrealised = dict(planned.unrealised)
+        planned_signs = Counter(planned.entries)  # the plans are in entry order
+        signs = solved_one_by_one(planned.plans, body, motion)
+        for entry in part.entries:
+            clips = []
+            for _ in range(planned_signs[entry.number]):
+                clip = next(signs).clip()
+                clips.append(prepare(clip) if prepare is not None else clip)
+            found = sorted(by_entry[entry.number], key=lambda d: d.span.start if d.span else -1)
+            yield CompiledEntry(entry, tuple(clips), tuple(found),
+                                unrealised.get(entry.number, ()))
 
 
 def _name(entry: Entry, number: int) -> str:

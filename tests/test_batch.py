@@ -459,3 +459,86 @@ def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry()
         else:
             assert sizes == [(0, 40), (0, 40), (0, 20), (2, 30)]
         assert [t.bundle for t in tasks] == ([1, 2, 3, 4] if bundle else [None] * len(tasks))
+
+
+def test_an_internal_failure_loses_only_its_entry(tmp_path, monkeypatch):
+    """A sign the compiler fails on inside a task solved together, before or after it is
+    solved: the entries handed out before it keep their files, it is reported (SW411) and the
+    entries after it are compiled one by one, with the files of a run without the failure."""
+    import slcompile.pipeline as pipeline
+    from slcompile.batch import work
+    from slcompile.solve.motion import SolvedSign
+
+    thank_you = "AS15a00S26500S2ff00M535x535S26500521x497S2ff00482x482S15a00495x508"
+    yes = "AS20320S23004M513x518S20320493x481S23004488x500"
+    source = tmp_path / "signs.fsw"
+    source.write_text("\n".join([HELLO, thank_you, yes, HELLO]) + "\n")
+    clean = CliRunner().invoke(main, ["batch", str(source), "-o", str(tmp_path / "clean"),
+                                      "--quiet"])
+    assert clean.exit_code == 0, clean.output
+    clean_files = outputs(tmp_path / "clean")
+    del clean_files["00002-entry.glb"]
+    resolve, clip = pipeline.resolve, SolvedSign.clip
+
+    def failing_resolve(sign, *args, **kwargs):  # while the task is planned
+        if any(symbol.key == "S15a00" for symbol in sign.symbols):
+            raise RuntimeError("a made-up failure")
+        return resolve(sign, *args, **kwargs)
+
+    def failing_clip(solved):  # once the first entry is handed out
+        if "S15a00" in solved.plan.source:
+            raise RuntimeError("a made-up failure")
+        return clip(solved)
+
+    compile_alone, alone = work._compile_alone, []
+
+    def counted(job, document, entry, staged):
+        alone.append(entry.number)
+        return compile_alone(job, document, entry, staged)
+
+    for target, name, failing, one_by_one in ((pipeline, "resolve", failing_resolve, [1, 2, 3, 4]),
+                                              (SolvedSign, "clip", failing_clip, [2, 3, 4])):
+        alone.clear()
+        with monkeypatch.context() as patched:
+            patched.setattr(target, name, failing)
+            patched.setattr(work, "_compile_alone", counted)
+            out, report = tmp_path / name, tmp_path / f"{name}.jsonl"
+            done = CliRunner().invoke(main, ["batch", str(source), "-o", str(out), "--quiet",
+                                             "--report", str(report)])
+        assert done.exit_code == 1, done.output
+        records = read_report(report)
+        assert [r["status"] for r in records] == ["ok", "error", "ok", "ok"], name
+        assert [d["code"] for d in records[1]["diagnostics"]] == ["SW411"]
+        assert "a made-up failure" in records[1]["diagnostics"][0]["message"]
+        assert outputs(out) == clean_files, name
+        assert alone == one_by_one, name
+
+
+def test_a_resumed_run_compiles_only_the_entries_it_lacks(tmp_path, monkeypatch):
+    """With --resume the entries whose files are whole and made the same way are reported
+    from their stamps, not compiled again; the one whose file is missing is, to the same
+    bytes."""
+    import slcompile.pipeline as pipeline
+
+    yes = "AS20320S23004M513x518S20320493x481S23004488x500"
+    source = tmp_path / "signs.fsw"
+    source.write_text("\n".join([HELLO, yes, HELLO]) + "\n")
+    out = tmp_path / "out"
+    assert CliRunner().invoke(main, ["batch", str(source), "-o", str(out), "--quiet"]
+                              ).exit_code == 0
+    before = outputs(out)
+    (out / "00002-entry.glb").unlink()
+    compiled, compile_entries = [], pipeline.compile_entries
+
+    def counted(document, *args, **kwargs):
+        compiled.extend(entry.number for entry in document.entries)
+        return compile_entries(document, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "compile_entries", counted)
+    report = tmp_path / "report.jsonl"
+    done = CliRunner().invoke(main, ["batch", str(source), "-o", str(out), "--quiet",
+                                     "--resume", "--report", str(report)])
+    assert done.exit_code == 0, done.output
+    assert compiled == [2]
+    assert [r["resumed"] for r in read_report(report)] == [True, False, True]
+    assert outputs(out) == before

@@ -216,6 +216,33 @@ def test_names_per_entry_and_the_unrealised_symbols_by_entry():
     assert expected == ("S20500",)
     assert unique.unrealised == alone.unrealised == ({2: expected},)
 
+
+def test_compile_entries_hands_out_what_compile_documents_makes_entry_by_entry(monkeypatch):
+    """Entry by entry, in order, across parts (of two entries here): the clips, the
+    diagnostics and the unrealised symbols that compiling the whole document gives (an entry
+    that cannot be compiled with no clip)."""
+    import slcompile.pipeline as pipeline
+    from slcompile.emit.gltf import head
+    from slcompile.emit.writer import GltfWriter
+    from slcompile.pipeline import compile_entries
+
+    monkeypatch.setattr(pipeline, "PART_ENTRIES", 2)
+    far = ("M543x568S10018463x480S10011481x464S2c300489x496S20500459x433S20500459x449"
+           "S20500459x464S22c14457x526S22c04490x526S2c400503x496")
+    nothing = "AS37806M518x529S37806481x471"
+    document = parse("\n".join([HELLO, far, nothing, YES, THANK_YOU]), fmt="fsw")
+    body = BodyModel(MAN.skeleton)
+    options = CompileOptions(sentence=False)
+    staged = GltfWriter(*head(MAN.skeleton)).stager()  # comparable: bytes and text
+    whole = compile_documents([document], body, options, prepare=staged, names_per_entry=True)
+    entries = list(compile_entries(document, body, options, prepare=staged))
+    assert [e.entry for e in entries] == list(document.entries)
+    assert [len(e.clips) for e in entries] == [1, 1, 0, 1, 1]
+    assert [c for e in entries for c in e.clips] == list(whole.clips)
+    assert [d for e in entries for d in e.diagnostics] == \
+        [d for d in whole.diagnostics if d.entry is not None]
+    assert {e.entry.number: e.unrealised for e in entries if e.unrealised} == whole.unrealised[0]
+
 def duration(clip) -> float:
     inner = [s for s in clip.extras["segments"] if s["kind"] != "transition"]
     return inner[-1]["t1"] - inner[0]["t0"]

@@ -3,13 +3,16 @@ write each entry's .glb (or the slice's bundle) as soon as it is made.
 
 A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller
 when there are several workers; or a bundle's part, the same whatever ``--jobs`` is).  A
-sign's clip does not depend on the signs solved with it, and its signs are named as alone
-(``names_per_entry``), so each entry's file and report line are, byte for byte, what
-compiling that entry alone gives, on the avatar's skeleton: its clip is named by its gloss,
-else its id, else ``sign-1`` (clips of a bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign
-are compiled together; an entry with several (a text) alone, with its ``sentence``; an entry
-without a sign is reported (SW410).  A failure inside the compiler is retried entry by entry,
-so that only the entry that causes it is lost (SW411).
+sign's clip does not depend on the signs solved with it, and an entry's signs are named as
+if it were compiled alone (:func:`slcompile.pipeline.compile_entries`), so each entry's file
+and report line are, byte for byte, what compiling that entry alone gives, on the avatar's
+skeleton: its clip is named by its gloss, else its id, else ``sign-1`` (clips of a bundle
+get ``-2``, ``-3``... when names repeat).  Entries with one sign are compiled together, each
+handed out (and its file written) as soon as its clip is solved; an entry with several (a
+text) alone, with its ``sentence``; an entry without a sign is reported (SW410); an entry
+whose file a resumed run finds whole is not compiled again.  A failure inside the compiler
+makes the entries not handed out yet compile one by one, so that only the entry that causes
+it is lost (SW411).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import dataclasses
 import io
 import time
 from pathlib import Path
-from typing import Any, Callable, NamedTuple, Sequence
+from typing import Any, Callable, Iterator, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.api import atomic_write
@@ -117,33 +120,36 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
               for e in entries]
     stamps = [_entry_core(resume.reusable(p, f)) if job.resume else None
               for p, f in zip(paths, prints)]
-    if all(stamp is not None for stamp in stamps):
-        return [_resumed(document, e, s, p) for e, s, p in zip(entries, stamps, paths)]
+    records: dict[int, dict] = {k: _resumed(document, entries[k], stamp, paths[k])
+                                for k, stamp in enumerate(stamps) if stamp is not None}
+    todo = [k for k in range(len(entries)) if k not in records]
     started = time.perf_counter()
-    compiled = _compile(job, document, entries, _stager(job))
-    share = (time.perf_counter() - started) / max(1, len(entries))
-    records = []
-    for entry, path, print_, stamp, (clips, found, unrealised) in zip(entries, paths, prints,
-                                                                     stamps, compiled):
-        if stamp is not None:
-            records.append(_resumed(document, entry, stamp, path))
-            continue
-        started = time.perf_counter()
+    own = 0.0  # the seconds of writing the files: the rest is the entries' share of compiling
+    written = []
+    # each entry's file written as soon as its clip is solved: a task holds no clips
+    for k, (clips, found, unrealised) in zip(todo, _compile(job, document,
+                                                            [entries[k] for k in todo],
+                                                            _stager(job))):
+        mark = time.perf_counter()
         found = list(found)
         output = size = None
         if clips:
             core = _core(found, True, unrealised)
-            data = _skeleton_glb(job, clips, {"fingerprint": print_, "records": [core]})
+            data = _skeleton_glb(job, clips, {"fingerprint": prints[k], "records": [core]})
             try:
-                atomic_write(path, data)
-                output, size = str(path), len(data)
+                atomic_write(paths[k], data)
+                output, size = str(paths[k]), len(data)
             except OSError as exc:
-                found.append(errors.error("SW413", f"cannot write {path}: {exc.strerror}",
-                                          entry=entry.number))
-        records.append(entry_record(document.name, entry, found, output=output, size=size,
-                                    seconds=share + time.perf_counter() - started,
-                                    unrealised=unrealised))
-    return records
+                found.append(errors.error("SW413", f"cannot write {paths[k]}: {exc.strerror}",
+                                          entry=entries[k].number))
+        seconds = time.perf_counter() - mark
+        own += seconds
+        written.append((k, found, output, size, seconds, unrealised))
+    share = (time.perf_counter() - started - own) / max(1, len(todo))
+    for k, found, output, size, seconds, unrealised in written:
+        records[k] = entry_record(document.name, entries[k], found, output=output, size=size,
+                                  seconds=share + seconds, unrealised=unrealised)
+    return [records[k] for k in range(len(entries))]
 
 
 def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) -> list[dict]:
@@ -161,7 +167,7 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
     for start in range(0, len(entries), chunk):
         chunk_entries = entries[start:start + chunk]
         for entry, (entry_clips, found, unrealised) in zip(
-                chunk_entries, _compile(job, document, chunk_entries)):
+                chunk_entries, list(_compile(job, document, chunk_entries))):
             clips.extend(_bundle_names(entry_clips, taken))
             founds.append(list(found))
             unrealised_of.append(unrealised)
@@ -187,45 +193,35 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
 
 def _compile(job: Job, document: Document, entries: Sequence[Entry],
              staged: Callable[[Clip], StagedAnimation] | None = None
-             ) -> list[tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]]:
+             ) -> Iterator[tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]]:
     """Each entry's clips (as compiling it alone names them), diagnostics and unrealised
-    symbols (their keys), in order; with ``staged`` (:meth:`GltfWriter.stager`), each clip
-    made ready for a writer as it is solved (a task then never holds its clips' keys)."""
-    results: dict[int, tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]] = {}
+    symbols (their keys), in order, each as soon as it is compiled; with ``staged``
+    (:meth:`GltfWriter.stager`), each clip made ready for a writer as it is solved.  Entries
+    with one sign are solved together; should that fail, those not handed out yet are
+    compiled one by one, so that only the entry that causes it is lost."""
     single = [e for e in entries if len(e.signs) == 1]
-    if single:
-        try:
-            results.update(_compile_together(job, document, single, staged))
-        except Exception:  # noqa: BLE001 - find the entry that fails, keep the others
-            results.update({e.number: _compile_alone(job, document, e, staged)
-                            for e in single})
+    together = _compile_together(job, document, single, staged) if single else None
     for entry in entries:
-        if entry.number not in results:
-            results[entry.number] = _compile_alone(job, document, entry, staged)
-    return [results[e.number] for e in entries]
+        if together is not None and len(entry.signs) == 1:
+            try:
+                yield next(together)
+                continue
+            except Exception:  # noqa: BLE001 - find the entry that fails, keep the others
+                together = None
+        yield _compile_alone(job, document, entry, staged)
 
 
 def _compile_together(job: Job, document: Document, entries: Sequence[Entry],
-                      staged: Callable[[Clip], StagedAnimation] | None) -> dict:
-    from slcompile.pipeline import compile_documents
+                      staged: Callable[[Clip], StagedAnimation] | None) -> Iterator[tuple]:
+    from slcompile.pipeline import compile_entries
 
-    compiled = compile_documents([Document(document.name, document.format, tuple(entries), ())],
-                                 _body(job), job.options.pipeline_options(sentence=False, jobs=1),
-                                 prepare=staged, names_per_entry=True)
-    by_entry: dict[int | None, list[Diagnostic]] = {}
-    for diagnostic in compiled.diagnostics:
-        by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
-    clips = iter(compiled.clips)
-    unrealised = compiled.unrealised[0]
-    results = {}
-    for entry in entries:
-        found = _parse_diagnostics(document, entry) + tuple(by_entry.get(entry.number, ()))
-        failed = any(d.code == "SW401" for d in found)
-        clip = () if failed else (next(clips),)
-        results[entry.number] = (clip, _sorted(found), list(unrealised.get(entry.number, ())))
-    if next(clips, None) is not None or by_entry.get(None):
-        raise RuntimeError("clips and entries do not match")  # retried entry by entry
-    return results
+    for done in compile_entries(Document(document.name, document.format, tuple(entries), ()),
+                                _body(job), job.options.pipeline_options(sentence=False, jobs=1),
+                                prepare=staged):
+        found = _parse_diagnostics(document, done.entry) + done.diagnostics
+        if any(d.code == "SW401" for d in found) != (not done.clips) or len(done.clips) > 1:
+            raise RuntimeError("clips and entries do not match")  # compiled one by one
+        yield done.clips, _sorted(found), list(done.unrealised)
 
 
 def _compile_alone(job: Job, document: Document, entry: Entry,
