@@ -360,7 +360,7 @@ def compile_command(inputs, inline, fmt, max_bytes, avatar, no_mesh, fps, speed,
 @click.option("--bundle-entries", type=click.IntRange(1), default=500, show_default=True,
               help="Input entries (so at most as many clips) per bundle.")
 @click.option("--chunk-entries", type=click.IntRange(1), default=None,
-              help="Entries solved together (default 512): larger is faster a sign and takes "
+              help="Entries solved together (default 768): larger is faster a sign and takes "
                    "more memory, smaller gives --jobs more, finer tasks (the bytes do not "
                    "depend on it).")
 @click.option("--no-mesh", is_flag=True, help="Bundles carry the skeleton alone, no mesh.")

@@ -68,9 +68,16 @@ def test_a_text_and_its_sentence_from_workers_are_the_bytes_of_one_process(dicti
 
 def test_the_last_part_of_each_worker_is_cut_finer(dictionary):
     parts = _parts([dictionary])
-    assert [len(p.entries) for p in parts] == [PART_ENTRIES, PART_ENTRIES, 176]
+    count = len(dictionary.entries)
+    sizes = [PART_ENTRIES] * (count // PART_ENTRIES) + [count % PART_ENTRIES]
+    assert [len(p.entries) for p in parts] == sizes and len(sizes) >= 2 and sizes[-1]
+
+    def pieces(size):  # a part cut in TAIL_CUTS: pieces of the same size, the last smaller
+        step = -(-size // TAIL_CUTS)
+        return [step] * (size // step) + ([size % step] if size % step else [])
+
     cut = _finer_tail(parts, 2)
-    assert [len(p.entries) for p in cut] == [PART_ENTRIES] + [128] * TAIL_CUTS + [44] * 4
+    assert [len(p.entries) for p in cut] == sizes[:-2] + pieces(sizes[-2]) + pieces(sizes[-1])
     assert [e for p in cut for e in p.entries] == list(dictionary.entries)
     assert all((e.number, i) in p.names for p in cut for e in p.entries
                for i, item in enumerate(e.items) if isinstance(item, Sign))

@@ -40,9 +40,9 @@ from slcompile.solve.motion import BATCH
 CHUNK_ENTRIES = BATCH
 """Entries compiled together (one solver batch) by default: a task, when not bundling.  The
 solver's cost is much of it per batch (on the dev dictionary with --jobs 2, 256 took 1.6 s
-more CPU than 512).  With each clip made ready for its file as it is solved, a task never
-holds its clips' keys: the process tree's peak at 512 is 279 MB (it was 303 MB holding the
-clips, 233 MB now at 256)."""
+more CPU than 512; see ``BATCH`` for 768).  Each clip is made ready for its file as it is
+solved, so a task holds its clips' staged bytes rather than their keys (at 512 the process
+tree's peak went from 303 MB to 279 MB by that)."""
 
 
 class Task(NamedTuple):

@@ -35,10 +35,13 @@ from slcompile.solve.samples import plan_samples
 __all__ = ["BATCH", "MotionOptions", "SolvedSign", "frames_to_add", "keyed_groups", "solve_plans",
            "solved_one_by_one", "stretched"]
 
-BATCH = 512
+BATCH = 768
 """Plans solved together.  The solver's cost is mostly per call (60 to 70 batched arm solves a
 batch, whatever its size), so larger batches are cheaper a sign: measured on 1,500 signs, 512
-takes about 20% less CPU than 128, and about 60 MB more at the peak; 1,536 is slower again."""
+takes about 20% less CPU than 128, and about 60 MB more at the peak.  On the dev dictionary
+with --jobs 2, 768 against 512 (three runs each, alternately): compile 9.07 to 9.20 s against
+9.32 to 9.38 s, batch 9.81 to 10.03 s against 10.11 to 10.20 s, the batch's process tree 263
+MB at its peak against 240 MB; 1,024 gained no more and took the batch to 280 MB."""
 DENSIFY_SIGNS = 64
 """Signs densified, or checked for the torso between keys, in one call: densified keys and
 followed paths are many (every joint, float64), so a whole batch at once would hold about
