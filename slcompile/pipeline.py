@@ -234,12 +234,17 @@ def _start_worker(skeleton) -> None:
 def _finer_tail(parts: list[_Part], jobs: int) -> list[_Part]:
     """``parts`` with the last ``jobs`` of them cut in ``TAIL_CUTS`` each (the same entries,
     in the same order)."""
-    cut = []
-    for part in parts[-jobs:]:
-        size = max(1, -(-len(part.entries) // TAIL_CUTS))
-        cut.extend(part._replace(entries=part.entries[start:start + size])
-                   for start in range(0, max(1, len(part.entries)), size))
+    cut = [part._replace(entries=part.entries[first:end])
+           for part in parts[-jobs:] for first, end in finer_slices(0, len(part.entries))]
     return parts[:-jobs] + cut if cut else parts
+
+
+def finer_slices(start: int, stop: int) -> list[tuple[int, int]]:
+    """``start:stop`` cut in ``TAIL_CUTS`` slices of one size (the last smaller), the way the
+    work's last parts are cut (here, and a batch's last tasks); an empty one kept whole."""
+    step = max(1, -(-(stop - start) // TAIL_CUTS))
+    return [(first, min(first + step, stop))
+            for first in range(start, max(stop, start + 1), step)]
 
 
 def _parts(documents: Sequence[Document], names_per_entry: bool = False) -> list[_Part]:
@@ -321,17 +326,24 @@ def _compile_part(part: _Part, skeleton, options: CompileOptions, for_sentence: 
     body = body or _WORKER.get("body") or BodyModel(skeleton)
     planned = _planned(part, options, keyframes)
     clips, names, signs = [], [], []
-    # each sign made into its clip (and prepared) as soon as it is solved: the part never
-    # holds all of its signs' keys, their clips and what was prepared of them at once
-    for sign in solved_one_by_one(planned.plans, body,
-                                  MotionOptions(fps=options.fps, speed=options.speed)):
-        clip = sign.clip()
-        names.append(clip.name)
-        clips.append(prepare(clip) if prepare is not None else clip)
+    for sign, clip in _made(planned.plans, body, options, prepare):
+        names.append(sign.plan.name)
+        clips.append(clip)
         if for_sentence:
             signs.append(sign)
     return _Done(part.document, tuple(planned.found), tuple(clips), tuple(names), tuple(signs),
                  tuple(planned.pauses), tuple(planned.failed), tuple(planned.unrealised))
+
+
+def _made(plans: Sequence[Plan], body: BodyModel, options: CompileOptions,
+          prepare: Callable[[Clip], Any] | None) -> Iterator[tuple[SolvedSign, Any]]:
+    """Each plan's sign, solved, with its clip (or what ``prepare`` makes of it), as soon as
+    it is solved: the caller never holds all of a batch's keys, clips and what was prepared of
+    them at once."""
+    for sign in solved_one_by_one(plans, body, MotionOptions(fps=options.fps,
+                                                              speed=options.speed)):
+        clip = sign.clip()  # named by its plan
+        yield sign, prepare(clip) if prepare is not None else clip
 
 
 class CompiledEntry(NamedTuple):
@@ -354,7 +366,6 @@ def compile_entries(document: Document, body: BodyModel,
     that writes each entry on its own, as a batch does.  No ``sentence`` is made, and the
     signs are named as compiling each entry alone names them (``names_per_entry``)."""
     keyframes = keyframes if keyframes is not None else load_keyframes()
-    motion = MotionOptions(fps=options.fps, speed=options.speed)
     for part in _parts([document], names_per_entry=True):
         planned = _planned(part, options, keyframes)
         by_entry: dict[int, list[Diagnostic]] = {e.number: [] for e in part.entries}
@@ -364,14 +375,11 @@ def compile_entries(document: Document, body: BodyModel,
             by_entry[diagnostic.entry].append(diagnostic)
         unrealised = dict(planned.unrealised)
         planned_signs = Counter(planned.entries)  # the plans are in entry order
-        signs = solved_one_by_one(planned.plans, body, motion)
+        made = _made(planned.plans, body, options, prepare)
         for entry in part.entries:
-            clips = []
-            for _ in range(planned_signs[entry.number]):
-                clip = next(signs).clip()
-                clips.append(prepare(clip) if prepare is not None else clip)
+            clips = tuple(next(made)[1] for _ in range(planned_signs[entry.number]))
             found = sorted(by_entry[entry.number], key=lambda d: d.span.start if d.span else -1)
-            yield CompiledEntry(entry, tuple(clips), tuple(found),
+            yield CompiledEntry(entry, clips, tuple(found),
                                 unrealised.get(entry.number, ()))
 
 

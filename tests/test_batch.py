@@ -435,9 +435,10 @@ def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry()
     """With several workers the run's last tasks (one per worker, across inputs) are cut in
     TAIL_CUTS; numbers stay in input order with an input's own record before its tasks, every
     entry in exactly one task; bundles and one worker keep their fixed slices."""
-    from slcompile.batch.runner import TAIL_CUTS, _slots
+    from slcompile.batch.runner import _slots
     from slcompile.batch.work import Task
     from slcompile.ir.sign import Document
+    from slcompile.pipeline import TAIL_CUTS
 
     def entries(count):
         return tuple(Entry(k + 1, (), Span(k, k + 1, 1, k + 1)) for k in range(count))

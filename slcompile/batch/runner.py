@@ -26,13 +26,11 @@ from slcompile.batch.progress import Progress
 from slcompile.batch.report import ReportWriter, Tally, entry_record
 from slcompile.batch.work import CHUNK_ENTRIES, Job, Task, run_task, set_job, written_records
 from slcompile.ir.sign import Document
-from slcompile.pipeline import frozen_for_workers
+from slcompile.pipeline import finer_slices, frozen_for_workers
 from slcompile.sources import DEFAULT_MAX_BYTES, read_source
 
 BUNDLE_ENTRIES = 500
 """Input entries (so at most this many clips) in one bundle part, by default."""
-TAIL_CUTS = 4
-"""With several workers, the run's last tasks (one per worker) are cut in this many each."""
 TASKS_PER_WORKER = 24
 """A worker is replaced (forked afresh) after this many tasks: the pages of the inputs it
 touched, which fork had shared, are given back, so memory stays flat as the input grows."""
@@ -163,8 +161,9 @@ def _run(job: Job, tasks: list[Task], writer: ReportWriter, meter: Progress, sto
 def _slots(documents: Sequence[Document], size: int, bundle: bool, tail: int = 0):
     """In input order, numbered: (number, [record]) for an input's own problems, and the
     tasks, slices of ``size`` of each input's entries, the last ``tail`` of them (of entry
-    files: a task's slice does not change its files) cut in ``TAIL_CUTS`` each, so that no
-    worker is left with a whole task when the others are done."""
+    files: a task's slice does not change its files) cut as a compile's last parts are
+    (:func:`slcompile.pipeline.finer_slices`), so that no worker is left with a whole task
+    when the others are done."""
     slots: list = []
     for number, document in enumerate(documents):
         record = _input_record(document)
@@ -175,9 +174,7 @@ def _slots(documents: Sequence[Document], size: int, bundle: bool, tail: int = 0
     at = [k for k, slot in enumerate(slots) if isinstance(slot, tuple)][-tail:] if tail else []
     for k in reversed(at):
         number, start, stop = slots[k]
-        step = max(1, -(-(stop - start) // TAIL_CUTS))
-        slots[k:k + 1] = [(number, first, min(first + step, stop))
-                          for first in range(start, stop, step)]
+        slots[k:k + 1] = [(number, first, end) for first, end in finer_slices(start, stop)]
     part = 0
     for index, slot in enumerate(slots):
         if isinstance(slot, list):

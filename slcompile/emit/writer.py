@@ -62,12 +62,32 @@ def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, s
     """:func:`json_text` of a JSON object with the text of members serialised before spliced
     in: ``known[key] = (member, json_text(member))``, used where ``value[key]`` is that very
     object (the same bytes, without serialising a skeleton's nodes once per file)."""
-    marks = {key: f"\u0001{key}" for key, (member, _) in known.items()
-             if value.get(key) is member}
-    pieces = _cut_at_marks(json_text({**value, **marks}), marks)
-    if pieces is None:
-        return json_text(value)  # a member elsewhere holds a mark too: serialised whole
+    pieces = _framed(lambda mark: (dict(value), []), known)
     return "".join(piece if isinstance(piece, str) else known[piece[0]][1] for piece in pieces)
+
+
+def _framed(build: Callable[[Callable[[str], str]], tuple[dict, list[str]]],
+            known: Mapping[str, tuple[Any, str]]) -> list[str | tuple[str]]:
+    """The JSON text of the document ``build(mark)`` gives, cut where the members it names go
+    (it puts ``mark(name)`` there) and where each member of ``known`` (as
+    :func:`json_text_spliced` takes them) is: its pieces in order, ``(name,)`` at each cut.
+    The marks are chosen to occur nowhere else in the document's JSON (a batch stamp's extras
+    could hold any string)."""
+    pieces = None
+    for attempt in itertools.count():
+        suffix = str(attempt) if attempt else ""
+
+        def mark(name: str) -> str:
+            return f"\u0001{name}{suffix}"
+
+        document, placed = build(mark)
+        spliced = [key for key, (member, _) in known.items() if document.get(key) is member]
+        document = {**document, **{key: mark(key) for key in spliced}}
+        pieces = _cut_at_marks(json_text(document),
+                               {name: mark(name) for name in placed + spliced})
+        if pieces is not None:
+            break
+    return pieces
 
 
 def _cut_at_marks(text: str, marks: Mapping[str, str]) -> list[str | tuple[str]] | None:
@@ -262,22 +282,15 @@ class GltfWriter:
         placed = ["accessors", *(["animations"] if self._animations.count else []),
                   *(["uri"] if fmt == "gltf" else [])]
         known = known or {}
-        for attempt in itertools.count():  # marks that occur nowhere else in the head's JSON
-            suffix = str(attempt) if attempt else ""
-            marks = {"accessors": "\u0001A" + suffix, "animations": "\u0001B" + suffix,
-                     "uri": "\u0001U" + suffix}
+
+        def build(mark: Callable[[str], str]) -> tuple[dict, list[str]]:
             buffer: dict[str, Any] = {"byteLength": self._length}
             if fmt == "gltf":
-                buffer["uri"] = marks["uri"]
-            document = {**self._document(marks["accessors"], marks["animations"]),
-                        "buffers": [buffer]}
-            spliced = [key for key, (member, _) in known.items() if document.get(key) is member]
-            for key in spliced:  # written before: spliced in as text
-                document[key] = marks[key] = f"\u0001K{key}{suffix}"
-            frame = _cut_at_marks(json_text(document),
-                                  {name: marks[name] for name in placed + spliced})
-            if frame is not None:
-                break
+                buffer["uri"] = mark("uri")
+            return ({**self._document(mark("accessors"), mark("animations")),
+                     "buffers": [buffer]}, placed)
+
+        frame = _framed(build, known)
         pieces: list[bytes | _Store | tuple] = []
         for piece in frame:
             if isinstance(piece, str):
