@@ -372,7 +372,7 @@ def batch_command(inputs, out_dir, fmt, max_bytes, avatar, fps, speed, left_hand
                   fail_fast, quiet) -> None:
     """Compile every entry of INPUTS to its own .glb in a folder (with the report)."""
     from slcompile.api import CompileError, Options, resolve_avatar
-    from slcompile.batch import read_inputs, run_batch
+    from slcompile.batch import run_batch
     from slcompile.batch.work import CHUNK_ENTRIES
     from slcompile.batch.resume import avatar_key
 
@@ -383,9 +383,9 @@ def batch_command(inputs, out_dir, fmt, max_bytes, avatar, fps, speed, left_hand
     except CompileError as exc:
         _report(exc.diagnostics, "slcompile", None)
         sys.exit(1)
-    documents, texts = read_inputs(inputs, fmt, max_bytes)
-    summary = run_batch(documents, texts, Path(out_dir), options=options, avatar=body,
-                        avatar_key=avatar_key(avatar), resume_run=resume_run,
+    summary = run_batch(inputs, Path(out_dir), options=options, avatar=body,
+                        avatar_key=avatar_key(avatar), fmt=fmt, max_bytes=max_bytes,
+                        resume_run=resume_run,
                         report=Path(report) if report else None, bundle=bundle,
                         bundle_entries=bundle_entries,
                         chunk_entries=chunk_entries or CHUNK_ENTRIES,

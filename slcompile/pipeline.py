@@ -21,6 +21,7 @@ from slcompile.ir.plan import Plan
 from slcompile.ir.pose import Clip
 from slcompile.ir.sign import Document, Entry, Punctuation, Sign
 from slcompile.lexicon.templates import load_templates
+from slcompile.native.heap import keep_heap_top
 from slcompile.resolve import SignKeyframes, load_keyframes, resolve
 from slcompile.solve.body import BodyModel
 from slcompile.solve.motion import BATCH, MotionOptions, SolvedSign, solved_one_by_one
@@ -205,20 +206,25 @@ def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
 
 
 @contextlib.contextmanager
-def frozen_for_workers() -> Iterator[None]:
+def frozen_for_workers() -> Iterator[Callable[[], None]]:
     """While forked workers run: what exists now (the parsed documents above all) kept out of
     the garbage collector's passes, here and in the workers (where a pass would also copy
     every page it touches): Python's advice for fork, :func:`gc.freeze`.  Results coming back
-    are then unpickled without passes over the documents (5x faster).  Left alone when the
-    caller keeps objects frozen itself (unfreezing would give them back too)."""
+    are then unpickled without passes over the documents (5x faster).  Gives the function
+    that freezes what has been made since (a batch reads its inputs after forking).  Left
+    alone when the caller keeps objects frozen itself (unfreezing would give them back too)."""
     freeze = gc.get_freeze_count() == 0
     if freeze:
         gc.freeze()
     try:
-        yield
+        yield gc.freeze if freeze else _nothing
     finally:
         if freeze:
             gc.unfreeze()
+
+def _nothing() -> None:
+    pass
+
 
 _WORKER: dict[str, object] = {}
 """In a worker process only: its body model and keyframes, made once by
@@ -226,6 +232,7 @@ _WORKER: dict[str, object] = {}
 
 
 def _start_worker(skeleton) -> None:
+    keep_heap_top()
     _WORKER["body"] = BodyModel(skeleton)
     _WORKER["keyframes"] = load_keyframes()
     gc.freeze()  # these are kept for the worker's life too

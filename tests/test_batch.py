@@ -431,28 +431,37 @@ def test_the_chunk_size_the_help_states_is_the_default():
     assert f"(default {CHUNK_ENTRIES})" in " ".join(help_text.split())
 
 
-def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry():
+def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry(tmp_path):
     """With several workers the run's last tasks (one per worker, across inputs) are cut in
-    TAIL_CUTS; numbers stay in input order with an input's own record before its tasks, every
-    entry in exactly one task; bundles and one worker keep their fixed slices."""
-    from slcompile.batch.runner import _slots
-    from slcompile.batch.work import Task
-    from slcompile.ir.sign import Document
+    TAIL_CUTS; report slots stay in input order with an input's own record before its tasks,
+    every entry in exactly one task; bundles and one worker keep their fixed slices."""
+    from slcompile.batch.runner import _Reading
     from slcompile.pipeline import TAIL_CUTS
 
-    def entries(count):
-        return tuple(Entry(k + 1, (), Span(k, k + 1, 1, k + 1)) for k in range(count))
+    def lines(count):
+        path = tmp_path / f"{count}.fsw"
+        path.write_text("".join(HELLO + "\n" for _ in range(count)))
+        return str(path)
 
-    documents = [Document("a", "fsw", entries(100), ()), Document("empty", "fsw", (), ()),
-                 Document("b", "fsw", entries(30), ())]
+    (tmp_path / "empty.fsw").write_text("")
+    inputs = [lines(100), str(tmp_path / "empty.fsw"), lines(30)]
     for bundle, tail in ((False, 0), (False, 2), (True, 0)):
-        slots = list(_slots(documents, 40, bundle, tail))
-        assert [slot[0] for slot in slots] == list(range(len(slots)))
-        tasks = [slot for slot in slots if isinstance(slot, Task)]
-        records = [slot for slot in slots if not isinstance(slot, Task)]
-        assert [r[1][0]["input"] for r in records] == ["empty"]
+        reading = _Reading(inputs, None, 1 << 20, 40, bundle, tail)
+        tasks = list(reading.tasks())
+        assert [t.index for t in tasks] == list(range(len(tasks)))
+        slots = sorted([(reading.slot_of[t.index], t) for t in tasks]
+                       + [(slot, records) for slot, records in reading.own_records()],
+                       key=lambda pair: pair[0])
+        assert [slot for slot, _ in slots] == list(range(len(slots)))
+        assert [(type(item).__name__, getattr(item, "document", None)) for _, item in slots] \
+            == [("Task", 0)] * (2 + TAIL_CUTS if tail else 3) + [("list", None)] \
+            + [("Task", 2)] * (TAIL_CUTS if tail else 1)
+        assert [r[0]["input"] for _, r in reading.own_records()] == [inputs[1]]
         covered = {(t.document, k) for t in tasks for k in range(t.start, t.stop)}
-        assert len(covered) == sum(t.stop - t.start for t in tasks) == 130
+        assert len(covered) == sum(t.stop - t.start for t in tasks) == reading.total == 130
+        assert all(t.piece.entries == tuple(reading.read[t.document].entries[t.start:t.stop])
+                   and t.piece.first == (1 if t.document == 0 else 101) + t.start
+                   for t in tasks)
         sizes = [(t.document, t.stop - t.start) for t in tasks]
         if tail:
             # a: 40, 40 and its last 20 cut in 4; b: its one task of 30 cut in 4 (8 at most)
@@ -460,6 +469,32 @@ def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry()
         else:
             assert sizes == [(0, 40), (0, 40), (0, 20), (2, 30)]
         assert [t.bundle for t in tasks] == ([1, 2, 3, 4] if bundle else [None] * len(tasks))
+
+
+def test_tasks_go_out_while_a_dictionary_is_still_being_read(tmp_path):
+    """A large XML input is cut into tasks as it is read: the first task comes before the
+    reading has ended, the slices plainly not among the last are not held back, and the
+    entries (with their parse diagnostics and texts) are those the whole document has."""
+    from slcompile.batch.runner import _Reading
+    from slcompile.pipeline import TAIL_CUTS
+    from slcompile.syntax import parse
+
+    text = spml_subset(shared_file(DEV_DICTIONARY).read_text(encoding="utf-8"), 2000)
+    path = tmp_path / "dictionary.spml"
+    path.write_text(text, encoding="utf-8")
+    reading = _Reading([str(path)], None, 1 << 24, 200, False, 2)
+    tasks = reading.tasks()
+    first = next(tasks)
+    assert reading.read[0].document is None  # still being read
+    tasks = [first] + list(tasks)
+    document = parse(text, name=str(path))
+    assert reading.read[0].document == document
+    assert [t.stop - t.start for t in tasks] == [200] * 8 + [50] * 2 * TAIL_CUTS
+    assert tuple(e for t in tasks for e in t.piece.entries) == document.entries
+    assert [d for t in tasks for d in t.piece.diagnostics] == [
+        d for d in document.diagnostics if d.entry is not None]
+    assert all(piece_text == text[e.span.start:e.span.end]
+               for t in tasks for e, piece_text in zip(t.piece.entries, t.piece.texts))
 
 
 def test_an_internal_failure_loses_only_its_entry(tmp_path, monkeypatch):
@@ -493,9 +528,9 @@ def test_an_internal_failure_loses_only_its_entry(tmp_path, monkeypatch):
 
     compile_alone, alone = work._compile_alone, []
 
-    def counted(job, document, entry, staged):
+    def counted(job, piece, found, entry, staged):
         alone.append(entry.number)
-        return compile_alone(job, document, entry, staged)
+        return compile_alone(job, piece, found, entry, staged)
 
     for target, name, failing, one_by_one in ((pipeline, "resolve", failing_resolve, [1, 2, 3, 4]),
                                               (SolvedSign, "clip", failing_clip, [2, 3, 4])):

@@ -9,6 +9,6 @@ Modules: :mod:`~slcompile.batch.runner` (the run: tasks, workers, signals),
 :mod:`~slcompile.batch.progress` (the progress bar).
 """
 
-from slcompile.batch.runner import BUNDLE_ENTRIES, Summary, read_inputs, run_batch
+from slcompile.batch.runner import BUNDLE_ENTRIES, Summary, run_batch
 
-__all__ = ["BUNDLE_ENTRIES", "Summary", "read_inputs", "run_batch"]
+__all__ = ["BUNDLE_ENTRIES", "Summary", "run_batch"]

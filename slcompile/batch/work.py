@@ -2,7 +2,9 @@
 write each entry's .glb (or the slice's bundle) as soon as it is made.
 
 A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller
-when there are several workers; or a bundle's part, the same whatever ``--jobs`` is).  A
+when there are several workers; or a bundle's part, the same whatever ``--jobs`` is), and it
+carries what its worker needs of the input (:class:`Piece`): workers are forked before the
+inputs are read.  A
 sign's clip does not depend on the signs solved with it, and an entry's signs are named as
 if it were compiled alone (:func:`slcompile.pipeline.compile_entries`), so each entry's file
 and report line are, byte for byte, what compiling that entry alone gives, on the avatar's
@@ -19,6 +21,8 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import multiprocessing
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable, Iterator, NamedTuple, Sequence
@@ -45,24 +49,61 @@ solved, so a task holds its clips' staged bytes rather than their keys (at 512 t
 tree's peak went from 303 MB to 279 MB by that)."""
 
 
+class Piece(NamedTuple):
+    """What a task's worker needs of its input: the input's name and format, the task's
+    entries with the parser's diagnostics of them, each entry's source text (for the
+    fingerprints) and the run-wide position (from 1) of the first of them."""
+
+    name: str
+    format: str
+    entries: tuple[Entry, ...]
+    diagnostics: tuple[Diagnostic, ...]
+    texts: tuple[str, ...]
+    first: int
+
+
 class Task(NamedTuple):
     index: int
+    """The task's number, in the order tasks are handed out."""
     document: int
     start: int
     stop: int
     bundle: int | None
     """The bundle part (from 1) this task writes, or None for one file per entry."""
+    piece: Piece | None
+    """What its worker needs of the input (None in the runner's list of tasks handed out)."""
+
+
+class Width:
+    """The width entry numbers are padded to in file names (:func:`naming.digits_for` of the
+    run's total), known once every input is read: set by the main process and, with
+    ``shared``, waited for by workers forked before that (in memory fork shares)."""
+
+    def __init__(self, shared: bool = False):
+        if shared:
+            context = multiprocessing.get_context("fork")
+            self._digits, self._known = context.RawValue("i", 0), context.Event()
+        else:
+            self._digits, self._known = _Number(), threading.Event()
+
+    def set(self, digits: int) -> None:
+        self._digits.value = digits
+        self._known.set()
+
+    def get(self) -> int:
+        self._known.wait()
+        return self._digits.value
+
+
+class _Number:
+    value = 0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Job:
     """What every task of a run shares (given to worker processes by fork)."""
 
-    documents: tuple[Document, ...]
-    texts: tuple[str | None, ...]
-    first_positions: tuple[int, ...]
-    """The run-wide position (from 1) of each document's first entry."""
-    digits: int
+    width: Width
     out_dir: Path
     avatar: Any
     options: Any
@@ -76,7 +117,8 @@ class Job:
 
 _STATE: dict = {}
 """The run's :class:`Job`, set by the runner just before it forks its workers, which inherit
-it: a module variable because fork shares the parsed input this way without pickling it."""
+it: a module variable because fork shares the avatar, its memo and the run's :class:`Width`
+this way, without pickling them for every task."""
 
 
 def set_job(job: Job) -> None:
@@ -87,47 +129,49 @@ def set_job(job: Job) -> None:
 def run_task(task: Task) -> tuple[int, list[dict]]:
     """The report records of the task's entries (after writing their outputs)."""
     job: Job = _STATE["job"]
-    document = job.documents[task.document]
-    entries = document.entries[task.start:task.stop]
     if task.bundle is None:
-        return task.index, _entry_files(job, task, document, entries)
-    return task.index, _bundle(job, task, document, entries)
+        return task.index, _entry_files(job, task.piece)
+    return task.index, _bundle(job, task, task.piece)
 
 
 def written_records(job: Job, task: Task) -> list[dict | None]:
     """For a task a stopped run did not hear back from: the record of each entry whose file
     was written whole (read back from its stamp), else None."""
-    document = job.documents[task.document]
-    entries = document.entries[task.start:task.stop]
+    piece = task.piece
     if task.bundle is not None:
-        return [None] * len(entries)
+        return [None] * len(piece.entries)
     records = []
-    for k, entry in enumerate(entries):
-        path = job.out_dir / naming.entry_file_name(
-            job.first_positions[task.document] + task.start + k, entry, job.digits)
-        print_ = resume.fingerprint(job.settings, [_entry_input(job, task.document, entry)])
+    for k, (entry, path) in enumerate(zip(piece.entries, _paths(job, piece))):
+        print_ = resume.fingerprint(job.settings, [_entry_input(piece, k)])
         core = _entry_core(resume.reusable(path, print_))
         records.append(None if core is None else
-                       {**_resumed(document, entry, core, path), "resumed": job.resume})
+                       {**_resumed(piece, entry, core, path), "resumed": job.resume})
     return records
 
 
-def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Entry]) -> list[dict]:
-    paths = [job.out_dir / naming.entry_file_name(job.first_positions[task.document]
-                                                  + task.start + k, entry, job.digits)
-             for k, entry in enumerate(entries)]
-    prints = [resume.fingerprint(job.settings, [_entry_input(job, task.document, e)])
-              for e in entries]
-    stamps = [_entry_core(resume.reusable(p, f)) if job.resume else None
-              for p, f in zip(paths, prints)]
-    records: dict[int, dict] = {k: _resumed(document, entries[k], stamp, paths[k])
+def _paths(job: Job, piece: Piece) -> list[Path]:
+    """The files of the piece's entries (once the run's width is known)."""
+    digits = job.width.get()
+    return [job.out_dir / naming.entry_file_name(piece.first + k, entry, digits)
+            for k, entry in enumerate(piece.entries)]
+
+
+def _entry_files(job: Job, piece: Piece) -> list[dict]:
+    entries = piece.entries
+    prints = [resume.fingerprint(job.settings, [_entry_input(piece, k)])
+              for k in range(len(entries))]
+    paths = _paths(job, piece) if job.resume else None  # else named once compiled
+    stamps = [_entry_core(resume.reusable(p, f)) for p, f in zip(paths, prints)] \
+        if paths is not None else [None] * len(entries)
+    records: dict[int, dict] = {k: _resumed(piece, entries[k], stamp, paths[k])
                                 for k, stamp in enumerate(stamps) if stamp is not None}
     todo = [k for k in range(len(entries)) if k not in records]
     started = time.perf_counter()
     # the files written once the task is solved: writing each one as soon as its clip was
     # solved (no clips held) took the dev dictionary 0.5 s longer with --jobs 2 (10.7 s
     # against 10.2 s), the solver's and the writer's work interleaved sign by sign
-    compiled = list(_compile(job, document, [entries[k] for k in todo], _stager(job)))
+    compiled = list(_compile(job, piece, [entries[k] for k in todo], _stager(job)))
+    paths = paths or _paths(job, piece)
     own = 0.0  # the seconds of writing the files: the rest is the entries' share of compiling
     written = []
     for k, (clips, found, unrealised) in zip(todo, compiled):
@@ -148,18 +192,19 @@ def _entry_files(job: Job, task: Task, document: Document, entries: Sequence[Ent
         written.append((k, found, output, size, seconds, unrealised))
     share = (time.perf_counter() - started - own) / max(1, len(todo))
     for k, found, output, size, seconds, unrealised in written:
-        records[k] = entry_record(document.name, entries[k], found, output=output, size=size,
+        records[k] = entry_record(piece.name, entries[k], found, output=output, size=size,
                                   seconds=share + seconds, unrealised=unrealised)
     return [records[k] for k in range(len(entries))]
 
 
-def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) -> list[dict]:
+def _bundle(job: Job, task: Task, piece: Piece) -> list[dict]:
+    entries = piece.entries
     path = job.out_dir / naming.bundle_file_name(task.bundle)
     print_ = resume.fingerprint({**job.settings, "bundle": task.bundle},
-                                [_entry_input(job, task.document, e) for e in entries])
+                                [_entry_input(piece, k) for k in range(len(entries))])
     stamp = resume.reusable(path, print_) if job.resume else None
     if stamp is not None and len(stamp.get("records", ())) == len(entries):
-        return [_resumed(document, e, core, path) for e, core in zip(entries, stamp["records"])]
+        return [_resumed(piece, e, core, path) for e, core in zip(entries, stamp["records"])]
     started = time.perf_counter()
     clips: list[Clip] = []
     taken: set[str] = set()
@@ -168,7 +213,7 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
     for start in range(0, len(entries), chunk):
         chunk_entries = entries[start:start + chunk]
         for entry, (entry_clips, found, unrealised) in zip(
-                chunk_entries, list(_compile(job, document, chunk_entries))):
+                chunk_entries, list(_compile(job, piece, chunk_entries))):
             clips.extend(_bundle_names(entry_clips, taken))
             founds.append(list(found))
             unrealised_of.append(unrealised)
@@ -185,14 +230,14 @@ def _bundle(job: Job, task: Task, document: Document, entries: Sequence[Entry]) 
             founds = [f + [errors.error("SW413", f"cannot write {path}: {exc.strerror}",
                                         entry=e.number)] for f, e in zip(founds, entries)]
     share = (time.perf_counter() - started) / max(1, len(entries))
-    return [entry_record(document.name, entry, found, output=output if has else None,
+    return [entry_record(piece.name, entry, found, output=output if has else None,
                          size=size if has else None, seconds=share, unrealised=unrealised)
             for entry, found, has, unrealised in zip(entries, founds, has_clips, unrealised_of)]
 
 
 # --- compiling ---------------------------------------------------------------------------
 
-def _compile(job: Job, document: Document, entries: Sequence[Entry],
+def _compile(job: Job, piece: Piece, entries: Sequence[Entry],
              staged: Callable[[Clip], StagedAnimation] | None = None
              ) -> Iterator[tuple[tuple[Any, ...], tuple[Diagnostic, ...], list[str]]]:
     """Each entry's clips (as compiling it alone names them), diagnostics and unrealised
@@ -200,8 +245,11 @@ def _compile(job: Job, document: Document, entries: Sequence[Entry],
     (:meth:`GltfWriter.stager`), each clip made ready for a writer as it is solved.  Entries
     with one sign are solved together; should that fail, those not handed out yet are
     compiled one by one, so that only the entry that causes it is lost."""
+    parsed: dict[int | None, list[Diagnostic]] = {}
+    for diagnostic in piece.diagnostics:
+        parsed.setdefault(diagnostic.entry, []).append(diagnostic)
     single = [e for e in entries if len(e.signs) == 1]
-    together = _compile_together(job, document, single, staged) if single else None
+    together = _compile_together(job, piece, parsed, single, staged) if single else None
     for entry in entries:
         if together is not None and len(entry.signs) == 1:
             try:
@@ -209,27 +257,27 @@ def _compile(job: Job, document: Document, entries: Sequence[Entry],
                 continue
             except Exception:  # noqa: BLE001 - find the entry that fails, keep the others
                 together = None
-        yield _compile_alone(job, document, entry, staged)
+        yield _compile_alone(job, piece, tuple(parsed.get(entry.number, ())), entry, staged)
 
 
-def _compile_together(job: Job, document: Document, entries: Sequence[Entry],
+def _compile_together(job: Job, piece: Piece, parsed: dict, entries: Sequence[Entry],
                       staged: Callable[[Clip], StagedAnimation] | None) -> Iterator[tuple]:
     from slcompile.pipeline import compile_entries
 
-    for done in compile_entries(Document(document.name, document.format, tuple(entries), ()),
+    for done in compile_entries(Document(piece.name, piece.format, tuple(entries), ()),
                                 _body(job), job.options.pipeline_options(sentence=False, jobs=1),
                                 prepare=staged):
-        found = _parse_diagnostics(document, done.entry) + done.diagnostics
+        found = tuple(parsed.get(done.entry.number, ())) + done.diagnostics
         if any(d.code == "SW401" for d in found) != (not done.clips) or len(done.clips) > 1:
             raise RuntimeError("clips and entries do not match")  # compiled one by one
         yield done.clips, _sorted(found), list(done.unrealised)
 
 
-def _compile_alone(job: Job, document: Document, entry: Entry,
+def _compile_alone(job: Job, piece: Piece, found: tuple[Diagnostic, ...], entry: Entry,
                    staged: Callable[[Clip], StagedAnimation] | None):
+    """The entry compiled by itself, ``found`` the parser's diagnostics of it."""
     from slcompile.pipeline import compile_documents
 
-    found = _parse_diagnostics(document, entry)
     if not entry.signs and any(d.is_error for d in found):
         return (), _sorted(found), []  # its errors say why it has no sign
     if not entry.signs:
@@ -237,7 +285,7 @@ def _compile_alone(job: Job, document: Document, entry: Entry,
             "SW410", f"entry {entry.id or entry.number} has nothing to compile: no sign",
             entry.span, "give the entry a sign (FSW) term", entry.number),)), []
     try:
-        compiled = compile_documents([Document(document.name, document.format, (entry,), ())],
+        compiled = compile_documents([Document(piece.name, piece.format, (entry,), ())],
                                      _body(job), job.options.pipeline_options(jobs=1),
                                      prepare=staged)
     except Exception as exc:  # noqa: BLE001 - reported for this entry, the run goes on
@@ -254,17 +302,6 @@ def _body(job: Job):
     from slcompile.compiler import body_model
 
     return body_model(job.avatar)
-
-
-def _parse_diagnostics(document: Document, entry: Entry) -> tuple[Diagnostic, ...]:
-    """The parser's diagnostics of ``entry`` (indexed once per document and process)."""
-    index = _STATE.setdefault("parsed", {})
-    if id(document) not in index:
-        by_entry: dict[int | None, list[Diagnostic]] = {}
-        for diagnostic in document.diagnostics:
-            by_entry.setdefault(diagnostic.entry, []).append(diagnostic)
-        index[id(document)] = by_entry
-    return tuple(index[id(document)].get(entry.number, ()))
 
 
 def _sorted(found) -> tuple[Diagnostic, ...]:
@@ -289,11 +326,11 @@ def _bundle_names(clips: Sequence[Clip], taken: set[str]) -> list[Clip]:
 
 # --- records and stamps ------------------------------------------------------------------
 
-def _entry_input(job: Job, index: int, entry: Entry) -> dict:
-    text = job.texts[index] or ""
-    document = job.documents[index]
-    return {"text": text[entry.span.start:entry.span.end], "format": document.format,
-            "entry": entry.number, "offset": entry.span.start}
+def _entry_input(piece: Piece, k: int) -> dict:
+    """What the fingerprint of the piece's ``k``-th entry is made of."""
+    entry = piece.entries[k]
+    return {"text": piece.texts[k], "format": piece.format, "entry": entry.number,
+            "offset": entry.span.start}
 
 
 def _unrealised(job: Job, entry: Entry) -> list[str]:
@@ -330,9 +367,9 @@ def _core(found, has_output: bool, unrealised: list[str]) -> dict:
             "unrealised": unrealised, "written": has_output}
 
 
-def _resumed(document: Document, entry: Entry, core: dict, path: Path) -> dict:
+def _resumed(piece: Piece, entry: Entry, core: dict, path: Path) -> dict:
     has_output = bool(core.get("written"))
-    return entry_record(document.name, entry, core["diagnostics"],
+    return entry_record(piece.name, entry, core["diagnostics"],
                         output=str(path) if has_output else None,
                         size=path.stat().st_size if has_output else None,
                         unrealised=core["unrealised"], resumed=True, status=core["status"])

@@ -7,14 +7,31 @@ a pure function ``(text, name) -> Document``; the dispatch is the plain table ``
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, Iterator, NamedTuple
 
 from slcompile import errors
-from slcompile.errors import Span
-from slcompile.ir.sign import Document
+from slcompile.errors import Diagnostic, Span
+from slcompile.ir.sign import Document, Entry
 from slcompile.syntax import fsw, swu
 
 Reader = Callable[[str, str], Document]
+
+
+class Step(NamedTuple):
+    """A step of a reading (:func:`parse_in_steps`): the document's format, the entries
+    completed since the step before and the diagnostics found since; the last step also has
+    the whole ``document``."""
+
+    format: str
+    entries: tuple[Entry, ...]
+    diagnostics: tuple[Diagnostic, ...]
+    document: Document | None = None
+
+    @classmethod
+    def whole(cls, document: Document) -> "Step":
+        """The one step of a document read at once."""
+        return cls(document.format, document.entries, document.diagnostics, document)
+
 
 READERS: dict[str, Reader] = {
     "fsw": fsw.parse_fsw,
@@ -56,3 +73,20 @@ def parse(text: str, *, name: str = "<input>", fmt: str | None = None) -> Docume
     from slcompile.syntax import xmlformats
 
     return xmlformats.parse_xml(text, name, chosen)
+
+
+def parse_in_steps(text: str, *, name: str = "<input>", fmt: str | None = None
+                   ) -> Iterator[Step]:
+    """:func:`parse` as it goes, for a caller that starts on the first entries of a large
+    document while the rest is read: each :class:`Step` has the
+    entries completed since the one before (each final, its diagnostics given with it or
+    before) and the diagnostics found since; the last one also has the whole document, the
+    one :func:`parse` gives.  XML is read in steps of ``xmlsafe.CHUNK`` characters; FSW and
+    SWU text (read many times faster) in one."""
+    chosen = fmt or detect_format(text)
+    if chosen is None or chosen in READERS:
+        yield Step.whole(parse(text, name=name, fmt=fmt))
+        return
+    from slcompile.syntax import xmlformats
+
+    yield from xmlformats.parse_xml_in_steps(text, name, chosen)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib
 import re
+from typing import Iterator
 
 from lxml import etree
 
@@ -63,6 +64,15 @@ def parse_xml(text: str, name: str, fmt: str, *, max_chars: int = xmlsafe.MAX_CH
     module, cls = READERS[fmt]
     reader = getattr(importlib.import_module(module), cls)()
     return xmlsafe.read(text, name, reader, max_chars=max_chars, max_depth=max_depth)
+
+
+def parse_xml_in_steps(text: str, name: str, fmt: str) -> Iterator[xmlsafe.Step]:
+    """:func:`parse_xml` as it goes (:func:`slcompile.syntax.xmlsafe.read_in_steps`)."""
+    if fmt not in READERS:
+        yield xmlsafe.Step.whole(parse_xml(text, name, fmt))
+        return
+    module, cls = READERS[fmt]
+    yield from xmlsafe.read_in_steps(text, name, getattr(importlib.import_module(module), cls)())
 
 
 def wrong_root(ctx: xmlsafe.Context, root: etree._Element, fmt: str, expected: str,

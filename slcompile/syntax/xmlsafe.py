@@ -21,7 +21,7 @@ from __future__ import annotations
 import functools
 import io
 import re
-from typing import NamedTuple
+from typing import Iterator, NamedTuple
 
 from lxml import etree
 
@@ -29,6 +29,7 @@ from slcompile import errors
 from slcompile.errors import Diagnostic, Span
 from slcompile.ir.sign import Document, Entry
 from slcompile.resources import data_file
+from slcompile.syntax import Step
 from slcompile.syntax.xmlspans import _START_TAG_REST, Context, doctype_end, syntax_details
 
 MAX_CHARS = 64 * 1024 * 1024
@@ -211,23 +212,37 @@ class _Stop(Exception):
 def read(text: str, name: str, reader: XmlReader, *, max_chars: int = MAX_CHARS,
          max_depth: int = MAX_DEPTH) -> Document:
     """Read ``text`` with ``reader``, safely; never raises on any input text."""
+    for step in read_in_steps(text, name, reader, max_chars=max_chars, max_depth=max_depth):
+        pass
+    return step.document
+
+
+def read_in_steps(text: str, name: str, reader: XmlReader, *, max_chars: int = MAX_CHARS,
+                  max_depth: int = MAX_DEPTH) -> Iterator[Step]:
+    """:func:`read` as it goes: a :class:`Step` after each chunk of the text, the last with
+    the document.  An entry is final when it comes, and so are its diagnostics, which come
+    with it or before it (a reader reports on a unit before it completes the entry), so a
+    caller can compile the entries of a large document while the rest is still being read."""
     fmt = reader.format
     if len(text) > max_chars:
-        return Document(name, fmt, (), (errors.error(
+        yield Step.whole(Document(name, fmt, (), (errors.error(
             "SW004", f"the input has {len(text):,} characters, more than the limit of "
-            f"{max_chars:,}", None, "split the input, or raise the limit (max_chars)"),))
+            f"{max_chars:,}", None, "split the input, or raise the limit (max_chars)"),)))
+        return
     if not text.strip(" \t\r\n\ufeff"):
-        return Document(name, fmt, (), (errors.error("SW003", "the input is empty",
-                                                     Span(0, 0, 1, 1)),))
+        yield Step.whole(Document(name, fmt, (), (errors.error("SW003", "the input is empty",
+                                                            Span(0, 0, 1, 1)),)))
+        return
     ctx = Context(text, name, fmt)
     prolog = scan_prolog(text)
     if prolog.subset:
         start, end = prolog.doctype or (0, 0)
-        return Document(name, fmt, (), (errors.error(
+        yield Step.whole(Document(name, fmt, (), (errors.error(
             "SW203", "the DOCTYPE has an internal subset; entity declarations are refused for "
             "safety", ctx.span(start, end),
             "remove the [...] part of the DOCTYPE and any <!ENTITY> in it; slcompile never "
-            "expands entities and checks documents against its own DTDs"),))
+            "expands entities and checks documents against its own DTDs"),)))
+        return
     walk = _Walk(ctx, reader, max_depth)
     wrap = prolog.root is not None and prolog.root in reader.fragment_roots
     if wrap:
@@ -236,9 +251,21 @@ def read(text: str, name: str, reader: XmlReader, *, max_chars: int = MAX_CHARS,
         pieces = [text[: prolog.root_start], f"<{reader.wrapper}>", text[prolog.root_start :]]
     else:
         pieces = [text]
-    walk.run(pieces)
-    diagnostics = list(reader.diagnostics) + walk.diagnostics
-    return Document(name, fmt, tuple(reader.entries), tuple(diagnostics))
+    entries, found = 0, [0, 0]  # how many of each were handed out
+    for _ in walk.steps(pieces):
+        if len(reader.entries) > entries:  # diagnostics alone wait for the end
+            yield Step(fmt, tuple(reader.entries[entries:]), _since(reader, walk, found))
+            entries = len(reader.entries)
+    document = Document(name, fmt, tuple(reader.entries),
+                        tuple(reader.diagnostics) + tuple(walk.diagnostics))
+    yield Step(fmt, tuple(reader.entries[entries:]), _since(reader, walk, found), document)
+
+
+def _since(reader: XmlReader, walk: "_Walk", found: list[int]) -> tuple[Diagnostic, ...]:
+    """The reader's and the walk's diagnostics after the ``found`` counts (then updated)."""
+    new = tuple(reader.diagnostics[found[0]:]) + tuple(walk.diagnostics[found[1]:])
+    found[:] = len(reader.diagnostics), len(walk.diagnostics)
+    return new
 
 
 class _Walk:
@@ -258,7 +285,8 @@ class _Walk:
         self.wrap_line = 0
         self.wrap_column = 0
 
-    def run(self, pieces: list[str]) -> None:
+    def steps(self, pieces: list[str]) -> Iterator[None]:
+        """The walk, pausing after each chunk's events (the reader's entries then grown)."""
         etree.clear_error_log()  # else a syntax error's log also holds older parsers' errors
         parser = etree.XMLPullParser(events=("start", "end"), **PARSER_OPTIONS)
         complete = False
@@ -268,6 +296,7 @@ class _Walk:
                     for at in range(0, len(piece), CHUNK):
                         parser.feed(piece[at : at + CHUNK])
                         self.events(parser)
+                        yield
                 self.closing = True
                 parser.close()
                 self.events(parser)
