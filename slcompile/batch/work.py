@@ -381,8 +381,9 @@ def _stager(job: Job) -> Callable[[Clip], StagedAnimation]:
 
 
 def _skeleton_parts(job: Job):
-    """The skeleton's head (document, buffer, nodes), its members serialised once and the
-    writer's stager, kept in the avatar's memo: the same for every entry's file."""
+    """The skeleton's head (document, buffer, nodes), its members serialised once, the
+    writer's stager and its frames, kept in the avatar's memo: the same for every entry's
+    file."""
     memo = getattr(job.avatar, "memo", {})
     if "skeleton_head" not in memo:
         memo["skeleton_head"] = head(job.avatar.skeleton)
@@ -391,19 +392,24 @@ def _skeleton_parts(job: Job):
         memo["skeleton_json"] = {key: (document[key], json_text(document[key]))
                                  for key in ("nodes", "skins", "scenes")}
         memo["skeleton_stager"] = GltfWriter(*memo["skeleton_head"]).stager()
-    return memo["skeleton_head"], memo["skeleton_json"], memo["skeleton_stager"]
+        memo["skeleton_frames"] = {}
+    return (memo["skeleton_head"], memo["skeleton_json"], memo["skeleton_stager"],
+            memo["skeleton_frames"])
 
 
 def _skeleton_glb(job: Job, clips: Sequence[StagedAnimation], stamp: dict) -> bytes:
     """The .glb of ``emit_gltf(skeleton, clips)`` (clips made ready by :func:`_stager`) with
     ``stamp`` in its asset, written straight from the clip-by-clip writer, with the
-    skeleton's part of the file made once per avatar rather than once per entry."""
-    (document, blob, index), known, _ = _skeleton_parts(job)
-    writer = GltfWriter(resume.stamped(document, stamp), blob, index)
+    skeleton's part of the file made once per avatar rather than once per entry (the heads
+    differ only in their assets, which are given to the writer as text: the writers share
+    the head's JSON cut at what they fill in)."""
+    (document, blob, index), known, _, frames = _skeleton_parts(job)
+    stamped = resume.stamped(document, stamp)
+    writer = GltfWriter(stamped, blob, index, frames=frames)
     for clip in clips:
         writer.add_staged(clip)
     out = io.BytesIO()
-    writer.write(out, known=known)
+    writer.write(out, known={**known, "asset": (stamped["asset"], json_text(stamped["asset"]))})
     return out.getvalue()
 
 

@@ -30,6 +30,7 @@ import re
 import struct
 import tempfile
 from collections.abc import Callable, Mapping
+from json.encoder import encode_basestring
 from types import MappingProxyType
 from typing import Any, BinaryIO
 
@@ -93,7 +94,7 @@ def _framed(build: Callable[[Callable[[str], str]], tuple[dict, list[str]]],
 def _cut_at_marks(text: str, marks: Mapping[str, str]) -> list[str | tuple[str]] | None:
     """``text`` (JSON) cut where the JSON string of each of ``marks`` (name -> mark) is: its
     pieces in order, ``(name,)`` where the mark was; None unless every mark is there once."""
-    written = {json_text(mark): name for name, mark in marks.items()}
+    written = {encode_basestring(mark): name for name, mark in marks.items()}  # as json_text
     if any(text.count(mark) != 1 for mark in written):
         return None
     if not written:
@@ -157,7 +158,10 @@ class GltfWriter:
     ``blob`` (its buffer, a multiple of 4 bytes), nodes by joint name in ``index``."""
 
     def __init__(self, document: Mapping[str, Any], blob: bytes, index: Mapping[str, int], *,
-                 spool: bool = False) -> None:
+                 spool: bool = False, frames: dict | None = None) -> None:
+        """``frames``: where :meth:`write` keeps the head's JSON text cut at the members it
+        fills in, to share it between writers whose heads are the same but for the members
+        they pass as ``known`` (a batch's entry files, whose heads differ in their stamps)."""
         if len(blob) % ALIGNMENT:
             raise ValueError("the head buffer must be a multiple of 4 bytes")
         self._head = dict(document)
@@ -172,6 +176,7 @@ class GltfWriter:
         self._spool = spool
         self._recent: dict[bytes, int] = {}
         self._names: set[str] = set()
+        self._frames = {} if frames is None else frames
 
     def __enter__(self) -> GltfWriter:
         return self
@@ -235,9 +240,16 @@ class GltfWriter:
 
     # --- the finished file -------------------------------------------------------------
 
-    def _document(self, accessors: Any, animations: Any) -> dict:
+    def _document(self, accessors: Any, animations: Any, views: Any = None) -> dict:
         document = dict(self._head)
         document["accessors"] = accessors
+        if self._animations.count:
+            document["animations"] = animations
+        document["bufferViews"] = self._buffer_views() if views is None else views
+        return document
+
+    def _buffer_views(self) -> list[dict]:
+        """The head's bufferViews, then the animations' two (when there are clips)."""
         views = list(self._head["bufferViews"])
         if self._animations.count:
             offset = len(self._blob)
@@ -245,9 +257,7 @@ class GltfWriter:
                 views.append({"buffer": 0, "byteOffset": offset,
                               "byteLength": self._views[view].size})
                 offset += self._views[view].size
-            document["animations"] = animations
-        document["bufferViews"] = views
-        return document
+        return views
 
     @property
     def _length(self) -> int:
@@ -280,19 +290,20 @@ class GltfWriter:
         if fmt not in ("glb", "gltf"):
             raise ValueError("fmt must be glb or gltf")
         placed = ["accessors", *(["animations"] if self._animations.count else []),
-                  *(["uri"] if fmt == "gltf" else [])]
+                  "bufferViews", "buffers"]
         known = known or {}
+        spliced = tuple(key for key, (member, _) in known.items() if self._head.get(key) is member)
 
         def build(mark: Callable[[str], str]) -> tuple[dict, list[str]]:
-            buffer: dict[str, Any] = {"byteLength": self._length}
-            if fmt == "gltf":
-                buffer["uri"] = mark("uri")
-            return ({**self._document(mark("accessors"), mark("animations")),
-                     "buffers": [buffer]}, placed)
+            return ({**self._document(mark("accessors"), mark("animations"),
+                                      mark("bufferViews")), "buffers": mark("buffers")}, placed)
 
-        frame = _framed(build, known)
+        # the frame does not depend on the clips: only on which members are filled in
+        frame_key = (bool(self._animations.count), spliced)
+        if frame_key not in self._frames:
+            self._frames[frame_key] = _framed(build, known)
         pieces: list[bytes | _Store | tuple] = []
-        for piece in frame:
+        for piece in self._frames[frame_key]:
             if isinstance(piece, str):
                 pieces.append(piece.encode())
             elif piece[0] == "accessors":
@@ -305,10 +316,13 @@ class GltfWriter:
                 pieces.append(b"[")
                 pieces.append(self._animations.text)
                 pieces.append(b"]")
-            elif piece[0] == "uri":
-                pieces.append(b'"' + DATA_URI.encode())
-                pieces.append(("base64",))
-                pieces.append(b'"')
+            elif piece[0] == "bufferViews":
+                pieces.append(json_text(self._buffer_views()).encode())
+            elif piece[0] == "buffers":  # [{"byteLength":..., "uri": the data as base64}]
+                pieces.append(b'[{"byteLength":%d' % self._length)
+                if fmt == "gltf":
+                    pieces.extend([b',"uri":"' + DATA_URI.encode(), ("base64",), b'"'])
+                pieces.append(b"}]")
             else:
                 pieces.append(known[piece[0]][1].encode())
         base64_size = 4 * -(-self._length // 3)
@@ -320,12 +334,18 @@ class GltfWriter:
             return size + 1
         padding = -size % 4
         total = 12 + 8 + size + padding + 8 + self._length
-        out.write(struct.pack("<4sII", b"glTF", 2, total))
-        out.write(struct.pack("<I4s", size + padding, b"JSON"))
+        head = struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<I4s", size + padding,
+                                                                     b"JSON")
+        binary = b" " * padding + struct.pack("<I4s", self._length, b"BIN\0")
+        if not self._spool:  # in memory (a batch's small files): written in one piece
+            out.write(b"".join([head, *(p if isinstance(p, bytes) else p.file.getvalue()
+                                        for p in pieces), binary, self._blob,
+                                *(store.file.getvalue() for store in self._views.values())]))
+            return total
+        out.write(head)
         for piece in pieces:
             self._put(out, piece)
-        out.write(b" " * padding)
-        out.write(struct.pack("<I4s", self._length, b"BIN\0"))
+        out.write(binary)
         out.write(self._blob)
         for store in self._views.values():
             store.copy_to(out)
