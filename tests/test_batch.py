@@ -497,6 +497,39 @@ def test_tasks_go_out_while_a_dictionary_is_still_being_read(tmp_path):
                for t in tasks for e, piece_text in zip(t.piece.entries, t.piece.texts))
 
 
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_signal_while_the_inputs_are_read_waits_and_every_entry_is_reported(tmp_path,
+                                                                              monkeypatch,
+                                                                              jobs):
+    """SIGTERM while the inputs are still being read (the workers already started on the
+    first tasks) stops the run once they are read: every entry gets its record, those not
+    compiled SW412, and the exit code is 143."""
+    from slcompile.batch import runner
+
+    source = tmp_path / "signs.fsw"
+    source.write_text("".join(HELLO + "\n" for _ in range(6)))
+    steps = runner.parse_in_steps
+
+    def signalled(*args, **kwargs):
+        for step in steps(*args, **kwargs):
+            os.kill(os.getpid(), signal.SIGTERM)
+            yield step
+
+    monkeypatch.setattr(runner, "parse_in_steps", signalled)
+    report = tmp_path / "report.jsonl"
+    done = CliRunner().invoke(main, ["batch", str(source), "-o", str(tmp_path / "out"),
+                                     "--quiet", "--jobs", jobs, "--chunk-entries", "2",
+                                     "--report", str(report)])
+    assert done.exit_code == 128 + signal.SIGTERM, done.output
+    records = read_report(report)
+    assert [r["entry"] for r in records] == [1, 2, 3, 4, 5, 6]
+    assert all(r["status"] == "ok" or [d["code"] for d in r["diagnostics"]] == ["SW412"]
+               for r in records)
+    if jobs == "1":  # nothing ran: the run stopped as soon as the input was read
+        assert all(r["status"] == "error" for r in records)
+    assert not [p for p in (tmp_path / "out").iterdir() if p.name.endswith(".part")]
+
+
 def test_an_internal_failure_loses_only_its_entry(tmp_path, monkeypatch):
     """A sign the compiler fails on inside a task solved together, before or after it is
     solved: the entries handed out before it keep their files, it is reported (SW411) and the
