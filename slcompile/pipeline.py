@@ -222,6 +222,7 @@ def frozen_for_workers() -> Iterator[Callable[[], None]]:
         if freeze:
             gc.unfreeze()
 
+
 def _nothing() -> None:
     pass
 

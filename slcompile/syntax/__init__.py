@@ -78,11 +78,11 @@ def parse(text: str, *, name: str = "<input>", fmt: str | None = None) -> Docume
 def parse_in_steps(text: str, *, name: str = "<input>", fmt: str | None = None
                    ) -> Iterator[Step]:
     """:func:`parse` as it goes, for a caller that starts on the first entries of a large
-    document while the rest is read: each :class:`Step` has the
-    entries completed since the one before (each final, its diagnostics given with it or
-    before) and the diagnostics found since; the last one also has the whole document, the
-    one :func:`parse` gives.  XML is read in steps of ``xmlsafe.CHUNK`` characters; FSW and
-    SWU text (read many times faster) in one."""
+    document while the rest is read: each :class:`Step` has the entries completed since the
+    one before (each final, its diagnostics given with it or before) and the diagnostics
+    found since; the last one also has the whole document, the one :func:`parse` gives.  XML
+    is read in steps of ``xmlsafe.CHUNK`` characters; FSW and SWU text (read many times
+    faster) in one.  One reading at a time in a thread: lxml's error log is the thread's."""
     chosen = fmt or detect_format(text)
     if chosen is None or chosen in READERS:
         yield Step.whole(parse(text, name=name, fmt=fmt))
