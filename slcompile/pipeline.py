@@ -197,8 +197,7 @@ def _results(parts: list[_Part], body: BodyModel, options: CompileOptions,
             initargs=(body.skeleton,)) as pool:
         pending: deque = deque()
         for part in parts:
-            pending.append(pool.submit(_compile_part, part, None, options, for_sentence,
-                                       prepare))
+            pending.append(pool.submit(_part_in_worker, part, options, for_sentence, prepare))
             if len(pending) >= AHEAD * options.jobs:
                 yield pending.popleft().result()
         while pending:
@@ -232,11 +231,42 @@ _WORKER: dict[str, object] = {}
 :func:`_start_worker` (the body model's memo of hand poses then serves every part)."""
 
 
-def _start_worker(skeleton) -> None:
+YOUNG_OBJECTS = 10_000
+"""The worker processes' collector threshold for new objects (Python's default is 700): a part
+or a batch task makes millions, most freed by reference counting before a pass would look at
+them (with what a worker keeps frozen, :func:`settled_worker`, a batch worker's collector took
+0.06 s of the dev dictionary instead of 0.19 s)."""
+
+
+def start_worker_process() -> None:
+    """What each worker process slcompile forks does first: its heap keeps its top
+    (:func:`slcompile.native.heap.keep_heap_top`) and its collector starts a pass after
+    ``YOUNG_OBJECTS`` new objects (the caller's own process is left as it is)."""
     keep_heap_top()
+    gc.set_threshold(YOUNG_OBJECTS, *gc.get_threshold()[1:])
+
+
+def settled_worker() -> None:
+    """In a worker, after its first part or task: what it keeps for good (the lexicons, the
+    body model's memo, an avatar's writer parts) frozen out of the collector's passes, as
+    what it inherited already is (once)."""
+    if "settled" not in _WORKER:
+        gc.freeze()
+        _WORKER["settled"] = True
+
+
+def _start_worker(skeleton) -> None:
+    start_worker_process()
     _WORKER["body"] = BodyModel(skeleton)
     _WORKER["keyframes"] = load_keyframes()
     gc.freeze()  # these are kept for the worker's life too
+
+
+def _part_in_worker(part: _Part, options: CompileOptions, for_sentence: bool,
+                    prepare: Callable[[Clip], Any] | None) -> _Done:
+    done = _compile_part(part, None, options, for_sentence, prepare)
+    settled_worker()
+    return done
 
 
 def _finer_tail(parts: list[_Part], jobs: int) -> list[_Part]:

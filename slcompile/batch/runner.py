@@ -15,7 +15,6 @@ waits until they are, so that every input entry gets exactly one record.
 from __future__ import annotations
 
 import contextlib
-import gc
 import multiprocessing
 import queue
 import signal
@@ -33,16 +32,13 @@ from slcompile.batch.work import (CHUNK_ENTRIES, Job, Piece, Task, Width, run_ta
                                   written_records)
 from slcompile.errors import Diagnostic
 from slcompile.ir.sign import Document, Entry
-from slcompile.native.heap import keep_heap_top
-from slcompile.pipeline import finer_slices, frozen_for_workers
+from slcompile.pipeline import (finer_slices, frozen_for_workers, settled_worker,
+                                start_worker_process)
 from slcompile.sources import DEFAULT_MAX_BYTES, read_source
 from slcompile.syntax import Step, parse_in_steps
 
 BUNDLE_ENTRIES = 500
 """Input entries (so at most this many clips) in one bundle part, by default."""
-YOUNG_OBJECTS = 10_000
-"""The workers' collector threshold for new objects (Python's default is 700): a task makes
-millions, most freed by reference counting before a pass would look at them."""
 TASKS_PER_WORKER = 24
 """A worker is replaced (forked afresh) after this many tasks: the pages of the inputs it
 touched, which fork had shared, are given back, so memory stays flat as the input grows."""
@@ -334,28 +330,17 @@ class _Workers:
 
 
 def _start_worker() -> None:
-    """Workers leave SIGINT to the main process, which stops them with SIGTERM; their heap
-    keeps its top (:func:`slcompile.native.heap.keep_heap_top`) and their collector starts
-    a pass after ``YOUNG_OBJECTS`` new objects."""
-    keep_heap_top()
-    gc.set_threshold(YOUNG_OBJECTS, *gc.get_threshold()[1:])
+    """Workers leave SIGINT to the main process, which stops them with SIGTERM (and tune
+    their heap and collector: :func:`slcompile.pipeline.start_worker_process`)."""
+    start_worker_process()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _run_in_worker(task: Task) -> tuple[int, list[dict]]:
-    """:func:`run_task` in a worker: after its first task, what the worker keeps for good
-    (the body model's memo, the lexicons, the avatar's writer parts) is frozen out of the
-    collector's passes, as the inherited objects already are."""
     done = run_task(task)
-    if not _WORKER_TASKS:
-        gc.freeze()
-    _WORKER_TASKS.append(task.index)
+    settled_worker()
     return done
-
-
-_WORKER_TASKS: list[int] = []
-"""In a worker process only: the tasks it has run."""
 
 
 class _Stop:
