@@ -623,3 +623,31 @@ def test_swu_character_outside_iswa_is_reported() -> None:
     """Found by the fuzzer: an SWU character of the symbol range that is no ISWA 2010 symbol."""
     doc = parse("<punc>\U0004b911</punc>")
     assert "SW101" in codes(doc)
+
+
+@pytest.mark.parametrize("path", FIXTURES, ids=lambda p: p.name)
+def test_a_reading_in_steps_gives_the_document_and_each_entry_with_its_diagnostics(
+        path: pathlib.Path, monkeypatch) -> None:
+    """Read a chunk of 97 characters at a time (so every fixture takes many steps), the steps
+    hold the document's entries and diagnostics, each entry's diagnostics no later than the
+    entry itself (a batch compiles an entry as soon as it comes), and the last step has the
+    document that parse() gives."""
+    from slcompile.syntax import parse_in_steps, xmlsafe
+
+    text = read(path)
+    whole = parse(text, name=path.name)
+    monkeypatch.setattr(xmlsafe, "CHUNK", 97)
+    steps = list(parse_in_steps(text, name=path.name))
+    assert steps[-1].document == whole
+    assert all(step.document is None for step in steps[:-1])
+    assert {step.format for step in steps} == {whole.format}
+    assert tuple(e for step in steps for e in step.entries) == whole.entries
+    found = [d for step in steps for d in step.diagnostics]
+    assert sorted(found, key=repr) == sorted(whole.diagnostics, key=repr)
+    came = {e.number: k for k, step in enumerate(steps) for e in step.entries}
+    for k, step in enumerate(steps):
+        for diagnostic in step.diagnostics:
+            if diagnostic.entry is not None and diagnostic.entry in came:
+                assert k <= came[diagnostic.entry], (diagnostic, k)
+    if len(whole.entries) > 1 and whole.format != "ksw":  # KSW's one entry ends with it
+        assert len(steps) > 1

@@ -6,10 +6,11 @@ This module owns everything the XML readers share below the level of signs:
   place an ``<!ENTITY`` can be declared) is refused before lxml sees the text, so neither entity
   expansion ("billion laughs") nor external entities can happen; the document's own DTD is never
   loaded and the network is never used;
-* the streaming loop (:func:`read`): the text is fed to an ``lxml`` pull parser in chunks and each
-  *unit* element (an SPML ``<entry>``, an SWML-S ``<sign>`` ...) is handed to the format's reader
-  as soon as it is complete, validated against slcompile's own DTD in ``grammar/``, then replaced by
-  an empty stub so memory stays flat; a syntax error keeps every unit completed before it;
+* the streaming loop (:func:`read`, and :func:`read_in_steps`, which hands out the entries after
+  each chunk): the text is fed to an ``lxml`` pull parser in chunks and each *unit* element (an
+  SPML ``<entry>``, an SWML-S ``<sign>`` ...) is handed to the format's reader as soon as it is
+  complete, validated against slcompile's own DTD in ``grammar/``, then replaced by an empty stub
+  so memory stays flat; a syntax error keeps every unit completed before it;
 * source positions come from :class:`~slcompile.syntax.xmlspans.Context`, which walks the text
   in document order (``xmlspans.py``).
 
