@@ -435,7 +435,7 @@ def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry(t
     """With several workers the run's last tasks (one per worker, across inputs) are cut in
     TAIL_CUTS; report slots stay in input order with an input's own record before its tasks,
     every entry in exactly one task; bundles and one worker keep their fixed slices."""
-    from slcompile.batch.runner import _Reading
+    from slcompile.batch.reading import Reading
     from slcompile.pipeline import TAIL_CUTS
 
     def lines(count):
@@ -446,7 +446,7 @@ def test_the_last_tasks_are_cut_finer_for_several_workers_and_keep_every_entry(t
     (tmp_path / "empty.fsw").write_text("")
     inputs = [lines(100), str(tmp_path / "empty.fsw"), lines(30)]
     for bundle, tail in ((False, 0), (False, 2), (True, 0)):
-        reading = _Reading(inputs, None, 1 << 20, 40, bundle, tail)
+        reading = Reading(inputs, None, 1 << 20, 40, bundle, tail)
         tasks = list(reading.tasks())
         assert [t.index for t in tasks] == list(range(len(tasks)))
         slots = sorted([(reading.slot_of[t.index], t) for t in tasks]
@@ -475,14 +475,14 @@ def test_tasks_go_out_while_a_dictionary_is_still_being_read(tmp_path):
     """A large XML input is cut into tasks as it is read: the first task comes before the
     reading has ended, the slices plainly not among the last are not held back, and the
     entries (with their parse diagnostics and texts) are those the whole document has."""
-    from slcompile.batch.runner import _Reading
+    from slcompile.batch.reading import Reading
     from slcompile.pipeline import TAIL_CUTS
     from slcompile.syntax import parse
 
     text = spml_subset(shared_file(DEV_DICTIONARY).read_text(encoding="utf-8"), 2000)
     path = tmp_path / "dictionary.spml"
     path.write_text(text, encoding="utf-8")
-    reading = _Reading([str(path)], None, 1 << 24, 200, False, 2)
+    reading = Reading([str(path)], None, 1 << 24, 200, False, 2)
     tasks = reading.tasks()
     first = next(tasks)
     assert reading.read[0].document is None  # still being read
@@ -504,18 +504,18 @@ def test_a_signal_while_the_inputs_are_read_waits_and_every_entry_is_reported(tm
     """SIGTERM while the inputs are still being read (the workers already started on the
     first tasks) stops the run once they are read: every entry gets its record, those not
     compiled SW412, and the exit code is 143."""
-    from slcompile.batch import runner
+    from slcompile.batch import reading
 
     source = tmp_path / "signs.fsw"
     source.write_text("".join(HELLO + "\n" for _ in range(6)))
-    steps = runner.parse_in_steps
+    steps = reading.parse_in_steps
 
     def signalled(*args, **kwargs):
         for step in steps(*args, **kwargs):
             os.kill(os.getpid(), signal.SIGTERM)
             yield step
 
-    monkeypatch.setattr(runner, "parse_in_steps", signalled)
+    monkeypatch.setattr(reading, "parse_in_steps", signalled)
     report = tmp_path / "report.jsonl"
     done = CliRunner().invoke(main, ["batch", str(source), "-o", str(tmp_path / "out"),
                                      "--quiet", "--jobs", jobs, "--chunk-entries", "2",

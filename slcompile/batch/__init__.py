@@ -2,7 +2,8 @@
 the avatar once) or to bundles, with a JSON-lines report, progress, atomic writes and
 ``--resume``.
 
-Modules: :mod:`~slcompile.batch.runner` (the run: tasks, workers, signals),
+Modules: :mod:`~slcompile.batch.runner` (the run: workers, signals, the report's order),
+:mod:`~slcompile.batch.reading` (the inputs read in steps and cut into tasks),
 :mod:`~slcompile.batch.work` (one task: compile, name, write), :mod:`~slcompile.batch.naming`
 (file names), :mod:`~slcompile.batch.report` (records and the report file),
 :mod:`~slcompile.batch.resume` (fingerprints stored in the outputs) and

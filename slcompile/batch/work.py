@@ -1,20 +1,19 @@
 """One batch task, in a worker process or in the main one: compile a slice of entries and
 write each entry's .glb (or the slice's bundle) as soon as it is made.
 
-A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller
-when there are several workers; or a bundle's part, the same whatever ``--jobs`` is), and it
-carries what its worker needs of the input (:class:`Piece`): workers are forked before the
-inputs are read.  A
-sign's clip does not depend on the signs solved with it, and an entry's signs are named as
-if it were compiled alone (:func:`slcompile.pipeline.compile_entries`), so each entry's file
-and report line are, byte for byte, what compiling that entry alone gives, on the avatar's
-skeleton: its clip is named by its gloss, else its id, else ``sign-1`` (clips of a bundle
-get ``-2``, ``-3``... when names repeat).  Entries with one sign are compiled together (each
-clip staged for its file as it is solved, the files written once the task is solved); an
+A task is a slice of one input's entries (``--chunk-entries``, the run's last ones smaller when
+there are several workers; or a bundle's part, the same whatever ``--jobs`` is), and it carries
+what its worker needs of the input (:class:`Piece`): workers are forked before the inputs are
+read.  A sign's clip does not depend on the signs solved with it, and an entry's signs are
+named as if it were compiled alone (:func:`slcompile.pipeline.compile_entries`), so each
+entry's file and report line are, byte for byte, what compiling that entry alone gives, on the
+avatar's skeleton: its clip is named by its gloss, else its id, else ``sign-1`` (clips of a
+bundle get ``-2``, ``-3``... when names repeat).  Entries with one sign are compiled together
+(each clip staged for its file as it is solved, the files written once the task is solved); an
 entry with several (a text) alone, with its ``sentence``; an entry without a sign is reported
-(SW410); an entry whose file a resumed run finds whole is not compiled again.  A failure
-inside the compiler makes the entries not handed out yet compile one by one, so that only the
-entry that causes it is lost (SW411).
+(SW410); an entry whose file a resumed run finds whole is not compiled again.  A failure inside
+the compiler makes the entries not handed out yet compile one by one, so that only the entry
+that causes it is lost (SW411).
 """
 
 from __future__ import annotations
@@ -96,6 +95,8 @@ class Width:
 
 
 class _Number:
+    """An int with ``value``, as a RawValue has (for a run in one process)."""
+
     value = 0
 
 
