@@ -107,10 +107,11 @@ def apply_limits(rotations: Mapping[str, ArrayLike], skeleton: Skeleton, *,
     for order, members in groups.items():
         flats = [quats.reshape(-1, 4) for _, quats, _ in members]
         counts = [len(flat) for flat in flats]
-        lo = np.repeat(np.radians([[r.lo for r in limits.ranges_in_order]
-                                   for _, _, limits in members]), counts, axis=0)
-        hi = np.repeat(np.radians([[r.hi for r in limits.ranges_in_order]
-                                   for _, _, limits in members]), counts, axis=0)
+        bounds = np.array([skeleton.derived(("radian bounds", name),
+                                            lambda: _radian_bounds(limits))
+                           for name, _, limits in members])  # (members, lo/hi, 3)
+        lo = np.repeat(bounds[:, 0], counts, axis=0)
+        hi = np.repeat(bounds[:, 1], counts, axis=0)
         result, changed, moved = _clamp_rows(np.concatenate(flats), order, lo, hi, tolerance)
         start = 0
         for (name, quats, _), count in zip(members, counts):
@@ -183,6 +184,14 @@ def clamp_distance(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray
     to bring it into the box [lo, hi] (N, 3) of Euler ``order`` (0 for those inside): unlike a
     triple's excess over its box, this stays a true distance near gimbal lock."""
     return _clamp_rows(quats, order, lo, hi, 0.0)[2]
+
+
+def _radian_bounds(limits: JointLimits) -> np.ndarray:
+    """A joint's (lo, hi) angles in radians, in its Euler order (2, 3; read-only)."""
+    bounds = np.radians([[r.lo for r in limits.ranges_in_order],
+                         [r.hi for r in limits.ranges_in_order]])
+    bounds.setflags(write=False)
+    return bounds
 
 
 def check_quaternions(value: ArrayLike, name: str = "rotation") -> np.ndarray:
