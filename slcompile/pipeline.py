@@ -228,7 +228,8 @@ def _nothing() -> None:
 
 _WORKER: dict[str, object] = {}
 """In a worker process only: its body model and keyframes, made once by
-:func:`_start_worker` (the body model's memo of hand poses then serves every part)."""
+:func:`_start_worker` (the body model's memo of hand poses then serves every part), and
+whether it has settled (:func:`settled_worker`)."""
 
 
 YOUNG_OBJECTS = 10_000

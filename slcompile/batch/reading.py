@@ -86,20 +86,29 @@ class Reading:
             cut = 0
             for step in steps:
                 read.take(step)
-                whole = step.document is not None
-                while cut + self.size <= len(read.entries) or (whole and cut < len(read.entries)):
-                    held.append((read, cut, min(cut + self.size, len(read.entries))))
-                    cut = held[-1][2]
-                    if self._not_last(read, cut - 1, held[-1][1]):  # nor those before it
-                        while held:
-                            yield self._hand_out(*held.pop(0))
-                    elif len(held) > self.tail:
-                        yield self._hand_out(*held.pop(0))
+                # whole slices as they are read, the input's last (smaller) one at its end
+                stop = len(read.entries) if step.document is not None else \
+                    cut + (len(read.entries) - cut) // self.size * self.size
+                for start in range(cut, stop, self.size):
+                    held.append((read, start, min(start + self.size, stop)))
+                    yield from self._released(held)
+                cut = stop
             position += len(read.entries)
         for read, start, stop in held:
             for first, end in finer_slices(start, stop) if self.tail else [(start, stop)]:
                 yield self._hand_out(read, first, end)
         self._number_slots()
+
+    def _released(self, held: list[tuple[InputRead, int, int]]) -> Iterator[Task]:
+        """The tasks of the held slices that need not wait any longer, now that the last of
+        them is cut: all of them when that one plainly is not among the run's last, else the
+        first beyond ``tail``."""
+        read, first, end = held[-1]
+        if self._not_last(read, end - 1, first):  # nor those before it
+            while held:
+                yield self._hand_out(*held.pop(0))
+        elif len(held) > self.tail:
+            yield self._hand_out(*held.pop(0))
 
     def _not_last(self, read: InputRead, last: int, first: int) -> bool:
         """Whether the slice of entries ``first`` to ``last`` cannot be among the run's last

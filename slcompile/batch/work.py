@@ -24,12 +24,13 @@ import multiprocessing
 import threading
 import time
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, Callable, Iterator, NamedTuple, Sequence
 
 from slcompile import errors
 from slcompile.api import atomic_write
 from slcompile.batch import naming, resume
-from slcompile.batch.report import entry_record
+from slcompile.batch.report import entry_record, status_of
 from slcompile.compiler import emit_on
 from slcompile.emit.animation import StagedAnimation
 from slcompile.emit.gltf import GltfOutput, head
@@ -83,7 +84,7 @@ class Width:
             context = multiprocessing.get_context("fork")
             self._digits, self._known = context.RawValue("i", 0), context.Event()
         else:
-            self._digits, self._known = _Number(), threading.Event()
+            self._digits, self._known = SimpleNamespace(value=0), threading.Event()
 
     def set(self, digits: int) -> None:
         self._digits.value = digits
@@ -92,12 +93,6 @@ class Width:
     def get(self) -> int:
         self._known.wait()
         return self._digits.value
-
-
-class _Number:
-    """An int with ``value``, as a RawValue has (for a run in one process)."""
-
-    value = 0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -141,13 +136,26 @@ def written_records(job: Job, task: Task) -> list[dict | None]:
     piece = task.piece
     if task.bundle is not None:
         return [None] * len(piece.entries)
-    records = []
-    for k, (entry, path) in enumerate(zip(piece.entries, _paths(job, piece))):
-        print_ = resume.fingerprint(job.settings, [_entry_input(piece, k)])
+    reused = _reused(piece, _paths(job, piece), _prints(job, piece))
+    return [{**reused[k], "resumed": job.resume} if k in reused else None
+            for k in range(len(piece.entries))]
+
+
+def _prints(job: Job, piece: Piece) -> list[str]:
+    """The fingerprint of each of the piece's entries (stamped in its file)."""
+    return [resume.fingerprint(job.settings, [_entry_input(piece, k)])
+            for k in range(len(piece.entries))]
+
+
+def _reused(piece: Piece, paths: Sequence[Path], prints: Sequence[str]) -> dict[int, dict]:
+    """The resumed record of each of the piece's entries (by place) whose file is whole and
+    made from the same input, options and version (its stamp says so)."""
+    reused = {}
+    for k, (entry, path, print_) in enumerate(zip(piece.entries, paths, prints)):
         core = _entry_core(resume.reusable(path, print_))
-        records.append(None if core is None else
-                       {**_resumed(piece, entry, core, path), "resumed": job.resume})
-    return records
+        if core is not None:
+            reused[k] = _resumed(piece, entry, core, path)
+    return reused
 
 
 def _paths(job: Job, piece: Piece) -> list[Path]:
@@ -159,13 +167,9 @@ def _paths(job: Job, piece: Piece) -> list[Path]:
 
 def _entry_files(job: Job, piece: Piece) -> list[dict]:
     entries = piece.entries
-    prints = [resume.fingerprint(job.settings, [_entry_input(piece, k)])
-              for k in range(len(entries))]
+    prints = _prints(job, piece)
     paths = _paths(job, piece) if job.resume else None  # else named once compiled
-    stamps = [_entry_core(resume.reusable(p, f)) for p, f in zip(paths, prints)] \
-        if paths is not None else [None] * len(entries)
-    records: dict[int, dict] = {k: _resumed(piece, entries[k], stamp, paths[k])
-                                for k, stamp in enumerate(stamps) if stamp is not None}
+    records = _reused(piece, paths, prints) if paths is not None else {}
     todo = [k for k in range(len(entries)) if k not in records]
     started = time.perf_counter()
     # the files written once the task is solved: writing each one as soon as its clip was
@@ -361,8 +365,6 @@ def _entry_core(stamp: dict | None) -> dict | None:
 
 def _core(found, has_output: bool, unrealised: list[str]) -> dict:
     """What a resumed run reports of an entry, from its output's stamp."""
-    from slcompile.batch.report import status_of
-
     diagnostics = [d.as_dict() for d in found]
     return {"status": status_of(diagnostics, has_output), "diagnostics": diagnostics,
             "unrealised": unrealised, "written": has_output}
