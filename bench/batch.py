@@ -13,18 +13,31 @@ Measures, each in a fresh ``slcompile batch`` process on this machine:
   main process counted once in all, which is the memory the run really takes).  The target:
   flat, at most 300 MB.
 
+The runs start as an installed slcompile does: the package's bytecode is compiled first (pip
+compiles it on install; a checkout run with PYTHONDONTWRITEBYTECODE set would otherwise compile
+every module at each start, 0.1 s of the main process's).  The interpreter is printed, as its
+build moves the figures (pyenv's default build, configured without --enable-optimizations, ran
+the batch 9% slower than Debian's CPython 3.11 here), and so is a machine reference: a fixed workload of
+the batch's kind (small numpy calls, the C library's trigonometry, interpreted code) timed in
+this process before the first run and after the last, with each run's seconds as a multiple of
+it, which stays comparable when a shared machine's speed moves (by up to 15% here within a day).
+
 Run: ``python bench/batch.py [--dictionary PATH] [--entries N] [--memory 1000,10000]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import compileall
+import math
 import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 from compile import spml_subset  # bench/compile.py, beside this script
 
@@ -90,6 +103,32 @@ def run_batch(path: Path, jobs: int, out_dir: Path, sample: bool = True) -> dict
             "summary": summary[-1] if summary else ""}
 
 
+def reference_seconds(repeats: int = 5) -> float:
+    """The best of ``repeats`` timings of a fixed workload of the batch's kind: the machine's
+    speed now, not slcompile's (none of its code runs)."""
+    rows = np.random.default_rng(0).normal(size=(64, 4))
+    best = math.inf
+    for _ in range(repeats):
+        started, total, seen = time.perf_counter(), 0.0, {}
+        for i in range(20_000):
+            row = rows[i % 64]
+            norm = float(np.sqrt(row @ row))
+            total += math.atan2(row[1], row[0]) + math.sin(norm) * math.cos(norm)
+            seen[i % 97] = (seen.get(i % 97, 0.0) + total) / 2
+        best = min(best, time.perf_counter() - started)
+    return best
+
+
+def interpreter() -> str:
+    """The running Python: version, path and whether its configure arguments asked for
+    profile-guided optimisation."""
+    import sysconfig
+
+    optimised = "--enable-optimizations" in (sysconfig.get_config_var("CONFIG_ARGS") or "")
+    return (f"Python {sys.version.split()[0]} at {sys.executable}"
+            + (" (built with --enable-optimizations)" if optimised else ""))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dictionary", type=Path, default=DICTIONARY)
@@ -99,6 +138,10 @@ def main() -> None:
                         help="Entry counts for the memory runs (comma-separated; '' for none).")
     args = parser.parse_args()
     text = args.dictionary.read_text(encoding="utf-8")
+    print(interpreter())
+    compileall.compile_dir(ROOT / "slcompile", quiet=1)
+    reference = reference_seconds()
+    print(f"machine reference before the runs: {reference * 1e3:.0f} ms")
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
         timed = args.dictionary
@@ -106,8 +149,10 @@ def main() -> None:
             timed = folder / f"first-{args.entries}.spml"
             timed.write_text(spml_subset(text, args.entries), encoding="utf-8")
         print(f"throughput on {timed.name}:")
+        timings = {}
         for jobs in (1, 2):
-            result = run_batch(timed, jobs, folder / f"out-j{jobs}", sample=False)
+            result = timings[jobs] = run_batch(timed, jobs, folder / f"out-j{jobs}",
+                                               sample=False)
             print(f"  --jobs {jobs}: {result['entries']} report lines in "
                   f"{result['seconds']:.1f} s, {result['entries'] / result['seconds']:.0f} "
                   f"entries/s, CPU {result['cpu']:.1f} s  ({result['summary']})")
@@ -122,6 +167,11 @@ def main() -> None:
             print(f"  {count:>6} entries: {result['main_kb'] / 1024:6.0f} "
                   f"{result['worker_kb'] / 1024:6.0f} {result['total_kb'] / 1024:6.0f}   "
                   f"({result['seconds']:.1f} s)")
+    after = reference_seconds()
+    print(f"machine reference after the runs: {after * 1e3:.0f} ms; the throughput runs in "
+          "units of the references' mean: " + ", ".join(
+              f"--jobs {jobs} {result['seconds'] / ((reference + after) / 2):.0f}"
+              for jobs, result in timings.items()))
 
 
 if __name__ == "__main__":

@@ -458,6 +458,9 @@ def test_joint_keys_refuse_what_the_contract_forbids(changes, message):
                                    {"t0": 0, "t1": 0.5, "kind": "hold", "symbols": []}],
       "clamped": 0}, "time order"),
     ({"source": "M1", "segments": [], "clamped": 0, "x": float("nan")}, "JSON"),
+    ({"source": "M1", "segments": [], "clamped": 0, "x": [1.0, math.inf]}, "JSON"),
+    ({"source": "M1", "segments": [], "clamped": 0, "x": {"y": -math.inf}}, "JSON"),
+    ({"source": "M1", "segments": [], "clamped": 0, "x": ({"y": (math.nan,)},)}, "JSON"),
 ])
 def test_clips_refuse_extras_that_break_the_contract(extras, message):
     with pytest.raises(ClipError, match=message):

@@ -251,13 +251,17 @@ def freeze_json(value: Any, where: str = "value") -> Any:
         if not math.isfinite(value):
             raise ClipError(f"{where}: {value} cannot be written as JSON")
         return value
-    if kind is list or kind is tuple:  # leaves kept without a call each
-        return tuple([v if type(v) in _KEPT else freeze_json(v, where) for v in value])
+    # below, the leaves kept (and finite floats: x - x is NaN for an infinity or NaN) are
+    # told inline, without a call each
+    if kind is list or kind is tuple:
+        return tuple([v if type(v) in _KEPT or (type(v) is float and v - v == 0.0)
+                      else freeze_json(v, where) for v in value])
     if kind is dict or isinstance(value, Mapping):
         if not all(type(k) is str or isinstance(k, str) for k in value):
             raise ClipError(f"{where}: keys must be strings")
-        return MappingProxyType({k: v if type(v) in _KEPT else freeze_json(v, where)
-                                 for k, v in value.items()})
+        return MappingProxyType({k: v if type(v) in _KEPT or (type(v) is float
+                                                              and v - v == 0.0)
+                                 else freeze_json(v, where) for k, v in value.items()})
     if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):  # numpy
         value = value.tolist()
     if isinstance(value, (list, tuple)):
@@ -293,22 +297,28 @@ def _check_extras(where: str, extras: Mapping[str, Any], duration_s: float) -> N
         raise ClipError(f"{where}: extras 'segments' must be a list of segments")
     previous = 0.0
     for index, segment in enumerate(segments):
-        at = f"{where}: segments[{index}]"
-        if not isinstance(segment, Mapping) or not segment.keys() >= _SEGMENT_KEYS:
-            raise ClipError(f"{at}: must map 't0', 't1', 'kind' and 'symbols'")
+        # frozen extras hold their mappings as read-only proxies (freeze_json)
+        if type(segment) is not MappingProxyType or not segment.keys() >= _SEGMENT_KEYS:
+            raise ClipError(f"{where}: segments[{index}]: must map 't0', 't1', 'kind' and "
+                            "'symbols'")
         t0, t1 = segment["t0"], segment["t1"]
         if not (_is_seconds(t0) and _is_seconds(t1)):
-            raise ClipError(f"{at}: 't0' and 't1' must be finite numbers of seconds")
+            raise ClipError(f"{where}: segments[{index}]: 't0' and 't1' must be finite numbers "
+                            "of seconds")
         if not previous <= t0 <= t1 <= duration_s + 1e-9:
-            raise ClipError(f"{at}: needs {previous} <= t0 <= t1 <= the clip's duration "
-                            f"{duration_s}, got t0={t0}, t1={t1} (segments in time order)")
+            raise ClipError(f"{where}: segments[{index}]: needs {previous} <= t0 <= t1 <= the "
+                            f"clip's duration {duration_s}, got t0={t0}, t1={t1} (segments in "
+                            "time order)")
         previous = t0
         if segment["kind"] not in SEGMENT_KINDS:
-            raise ClipError(f"{at}: 'kind' must be one of {SEGMENT_KINDS}")
+            raise ClipError(f"{where}: segments[{index}]: 'kind' must be one of "
+                            f"{SEGMENT_KINDS}")
         symbols = segment["symbols"]
-        if not isinstance(symbols, tuple) or not all(
-                isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in symbols):
-            raise ClipError(f"{at}: 'symbols' must be a list of symbol indices (int >= 0)")
+        if type(symbols) is not tuple or not all(
+                (type(i) is int or isinstance(i, int) and not isinstance(i, bool)) and i >= 0
+                for i in symbols):
+            raise ClipError(f"{where}: segments[{index}]: 'symbols' must be a list of symbol "
+                            "indices (int >= 0)")
 
 
 _SEGMENT_KEYS = frozenset({"t0", "t1", "kind", "symbols"})
@@ -316,4 +326,6 @@ _SEGMENT_KEYS = frozenset({"t0", "t1", "kind", "symbols"})
 
 def _is_seconds(value: Any) -> bool:
     """A number of seconds, in frozen extras (whose floats :func:`freeze_json` made finite)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    kind = type(value)
+    return kind is float or kind is int or (isinstance(value, (int, float))
+                                            and not isinstance(value, bool))

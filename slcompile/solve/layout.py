@@ -97,12 +97,18 @@ def _posed(plan: Plan, index: int, samples, solved, body: BodyModel) -> Posed:
     for side in sides:
         rows, result = samples[(index, side)], solved[(index, side)]
         fingers = finger_joints(body, side)
+        # each (handshape, curl) looked up once: a hand's samples share a few
+        shapes: dict[tuple[str, float], tuple[np.ndarray, int]] = {}
+        for row in rows:
+            if (row.handshape, row.curl) not in shapes:
+                shapes[(row.handshape, row.curl)] = (
+                    body.finger_array(row.handshape, side, row.curl, fingers),
+                    body.hand(row.handshape, side, row.curl).clamped)
+        of_rows = [shapes[(row.handshape, row.curl)] for row in rows]
         side_poses[side] = np.concatenate(
-            [result.arm, np.stack([body.finger_array(row.handshape, side, row.curl, fingers)
-                                   for row in rows])], axis=1)
+            [result.arm, np.stack([fingers_array for fingers_array, _ in of_rows])], axis=1)
         by_phase[side] = _rows_by_phase(rows)
-        clamped += int(result.clamped.sum()) + sum(
-            body.hand(row.handshape, side, row.curl).clamped for row in rows)
+        clamped += int(result.clamped.sum()) + sum(count for _, count in of_rows)
     # per phase, the poses (M, J, 4) of all hands and where the wrists are
     phase_poses: list[np.ndarray] = []
     wrists: list[np.ndarray] = []

@@ -8,8 +8,6 @@ that goes the arrow's way better (:func:`_carried`).  The touches themselves are
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from slcompile.solve.arm import hand_axes
@@ -94,7 +92,7 @@ def touch_other_hand(keys: list[tuple[int, str]], side: str, samples, results,
                                   places[hold], direction[hold], everywhere[hold],
                                   OTHER_HAND_GAP_M)
     along = np.flatnonzero(stroke)
-    anchors = {key: stroke_anchors([[replace(r, stroke=True) if end else r
+    anchors = {key: stroke_anchors([[r._replace(stroke=True) if end else r
                                for r, end in zip(samples[key], ends[key])]])
                for key in {picked[n][0] for n in along}}
     # a touch no stroke starts from may turn the hand a little to reach the other hand (the

@@ -14,7 +14,8 @@ A twist or a shake turns the hand about the forearm's own axis (:func:`twist_axi
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, replace
+from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,9 +30,9 @@ TWIST_ALONG = 0.7
 (:func:`twist_axis`)."""
 
 
-@dataclass(frozen=True, slots=True)
-class Sample:
-    """One pose of one hand to solve."""
+class Sample(NamedTuple):
+    """One pose of one hand to solve (a named tuple: a dictionary makes some hundred thousand,
+    which a frozen dataclass took three times as long to build)."""
 
     phase: int
     fraction: float
