@@ -14,13 +14,14 @@ Measures, each in a fresh ``slcompile batch`` process on this machine:
   flat, at most 300 MB.
 
 The runs start as an installed slcompile does: the package's bytecode is compiled first (pip
-compiles it on install; a checkout run with PYTHONDONTWRITEBYTECODE set would otherwise compile
-every module at each start, 0.1 s of the main process's).  The interpreter is printed, as its
-build moves the figures (pyenv's default build, configured without --enable-optimizations, ran
-the batch 9% slower than Debian's CPython 3.11 here), and so is a machine reference: a fixed workload of
-the batch's kind (small numpy calls, the C library's trigonometry, interpreted code) timed in
-this process before the first run and after the last, with each run's seconds as a multiple of
-it, which stays comparable when a shared machine's speed moves (by up to 15% here within a day).
+compiles it on install; a checkout run with PYTHONDONTWRITEBYTECODE set would compile every
+module at each start, 0.1 s of the main process's).  The interpreter is printed, as its build
+moves the figures (pyenv's default build, configured without --enable-optimizations, ran the
+batch 9% slower than Debian's CPython 3.11 here), and so is a machine reference: a fixed
+workload of the batch's kind (small numpy calls, the C library's trigonometry, interpreted
+code) timed in this process before the first run and after the last, with each throughput
+run's seconds as a multiple of it, to help compare runs made as a shared machine's speed
+moves (here one sign's compile took 30% longer from one hour to the next).
 
 Run: ``python bench/batch.py [--dictionary PATH] [--entries N] [--memory 1000,10000]``.
 """

@@ -5,8 +5,6 @@ touches the body stays.  Measured on the Man avatar's body, on signs of the dev 
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -139,7 +137,7 @@ def test_a_move_that_would_open_a_touch_is_refused():
 def test_a_sign_that_also_touches_the_body_stays_where_it_is(man):
     samples, results = unmoved(SINKING, man)
     left = samples[(0, "left")]
-    samples[(0, "left")] = [replace(left[0], contact=True, site="chest"), *left[1:]]
+    samples[(0, "left")] = [left[0]._replace(contact=True, site="chest"), *left[1:]]
     wrists = {key: solved_.wrist.copy() for key, solved_ in results.items()}
     keep_pairs_out_of_torso([(0, "right")], samples, results, man)
     for key, was in wrists.items():
