@@ -160,8 +160,9 @@ class GltfWriter:
     def __init__(self, document: Mapping[str, Any], blob: bytes, index: Mapping[str, int], *,
                  spool: bool = False, frames: dict | None = None) -> None:
         """``frames``: where :meth:`write` keeps the head's JSON text cut at the members it
-        fills in, to share it between writers whose heads are the same but for the members
-        they pass as ``known`` (a batch's entry files, whose heads differ in their stamps)."""
+        fills in (and the text of the head's own accessors), to share it between writers
+        whose heads are the same but for the members they pass as ``known`` (a batch's entry
+        files, whose heads differ in their stamps)."""
         if len(blob) % ALIGNMENT:
             raise ValueError("the head buffer must be a multiple of 4 bytes")
         self._head = dict(document)
@@ -307,7 +308,9 @@ class GltfWriter:
             if isinstance(piece, str):
                 pieces.append(piece.encode())
             elif piece[0] == "accessors":
-                head = self._accessors_text("")
+                head = self._frames.get("head accessors")  # the head's own: the same in all
+                if head is None:
+                    head = self._frames["head accessors"] = self._accessors_text("")
                 joiner = "," if len(head) > 2 and self._accessors.count else ""
                 pieces.append((head[:-1] + joiner).encode())
                 pieces.append(self._accessors.text)
