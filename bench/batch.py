@@ -15,13 +15,14 @@ Measures, each in a fresh ``slcompile batch`` process on this machine:
 
 The runs start as an installed slcompile does: the package's bytecode is compiled first (pip
 compiles it on install; a checkout run with PYTHONDONTWRITEBYTECODE set would compile every
-module at each start, 0.1 s of the main process's).  The interpreter is printed, as its build
-moves the figures (pyenv's default build, configured without --enable-optimizations, ran the
-batch 9% slower than Debian's CPython 3.11 here), and so is a machine reference: a fixed
-workload of the batch's kind (small numpy calls, the C library's trigonometry, interpreted
-code) timed in this process before the first run and after the last, with each throughput
-run's seconds as a multiple of it, to help compare runs made as a shared machine's speed
-moves (here one sign's compile took 30% longer from one hour to the next).
+module at each start, 0.1 s of the main process's). The interpreter is printed, as its build
+moves the figures (pyenv's default build, configured without --enable-optimizations, took 3 to
+12% longer over the batch than Debian's CPython 3.11 here, 7% over six pairs of runs taken in
+turns), and so is a machine reference: a fixed workload of the batch's kind (small numpy calls,
+the C library's trigonometry, interpreted code) timed in this process before the first run and
+after the last, with each throughput run's seconds as a multiple of it, to help compare runs
+made as a shared machine's speed moves (here one sign's compile took 30% longer from one hour
+to the next).
 
 Run: ``python bench/batch.py [--dictionary PATH] [--entries N] [--memory 1000,10000]``.
 """
