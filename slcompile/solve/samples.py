@@ -31,7 +31,7 @@ TWIST_ALONG = 0.7
 
 
 class Sample(NamedTuple):
-    """One pose of one hand to solve (a named tuple: a dictionary makes some hundred thousand,
+    """One pose of one hand to solve (a named tuple: the dev dictionary makes over 150,000,
     which a frozen dataclass took three times as long to build)."""
 
     phase: int
