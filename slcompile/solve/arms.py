@@ -256,30 +256,10 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     fixed_arm = _arms(geometry, fixed_rows,
                       np.asarray(swivel)[fixed_rows].astype(int) if len(fixed_rows) else
                       np.zeros(0, int))
-    coarse = np.arange(0, len(SWIVELS), COARSE)
-    first = np.concatenate([coarse, len(SWIVELS) + coarse])
-    score, arm = _scored(geometry, free_rows, first, lowest_only=True)
-    best = np.argmin(score, axis=0)
-    lowest = score[best, np.arange(len(free_rows))]
-    chosen = {key: value.reshape((len(first), len(free_rows)) + value.shape[1:])[
-        best, np.arange(len(free_rows))] for key, value in arm.items()}
-    chosen["candidate"] = first[best]
-    far = np.flatnonzero(lowest > FAR_FROM_ASKED)
-    if len(far):
-        # the other twists at the coarse swivels next to the best, then the swivels between
-        # the coarse ones around the best (keeping its twist)
-        twists = np.arange(2, len(TWISTS)) * len(SWIVELS)
-        index = chosen["candidate"][far] % len(SWIVELS)
-        around = np.clip(index[:, None] + COARSE * np.arange(-1, 2), 0, len(SWIVELS) - 1)
-        more = (twists[None, :, None] + around[:, None, :]).reshape(len(far), -1)
-        if more.shape[1]:
-            _improve(chosen, lowest, far, more, geometry, free_rows)
-        at = chosen["candidate"][far]
-        index, twist = at % len(SWIVELS), at - at % len(SWIVELS)
-        steps = np.array([step for step in range(1 - COARSE, COARSE) if step])
-        between = np.clip(index[:, None] + steps, 0, len(SWIVELS) - 1)
-        _improve(chosen, lowest, far, twist[:, None] + between, geometry, free_rows)
-
+    # most calls re-solve fixed rows only: then no search is set up at all
+    chosen = _chosen(geometry, free_rows) if len(free_rows) else {
+        "psi": np.empty(0), "theta": np.empty(0), "candidate": np.empty(0, int),
+        **{key: np.empty((0, 4)) for key in ("q_sh", "q_wr", "limited_sh", "limited_wr")}}
     psi, theta = np.empty(rows), np.empty(rows)
     psi[free_rows], theta[free_rows] = chosen["psi"], chosen["theta"]
     psi[fixed_rows], theta[fixed_rows] = fixed_arm["psi"], fixed_arm["theta"]
@@ -313,6 +293,36 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     return ArmBatch(rotations=limited, clamped=np.asarray(clamped),
                     wrist=positions[wrist], hand=orientations[wrist], pronation=psi,
                     swivel=candidate)
+
+
+def _chosen(geometry: _Geometry, free_rows: np.ndarray) -> dict[str, np.ndarray]:
+    """The free rows' candidates: every coarse swivel with the two twist branches that carry
+    all of the hand's twist, then, for a row still far from what is asked, the other branches
+    and the swivels around its best (as :func:`_solve_arms` describes)."""
+    coarse = np.arange(0, len(SWIVELS), COARSE)
+    first = np.concatenate([coarse, len(SWIVELS) + coarse])
+    score, arm = _scored(geometry, free_rows, first, lowest_only=True)
+    best = np.argmin(score, axis=0)
+    lowest = score[best, np.arange(len(free_rows))]
+    chosen = {key: value.reshape((len(first), len(free_rows)) + value.shape[1:])[
+        best, np.arange(len(free_rows))] for key, value in arm.items()}
+    chosen["candidate"] = first[best]
+    far = np.flatnonzero(lowest > FAR_FROM_ASKED)
+    if len(far):
+        # the other twists at the coarse swivels next to the best, then the swivels between
+        # the coarse ones around the best (keeping its twist)
+        twists = np.arange(2, len(TWISTS)) * len(SWIVELS)
+        index = chosen["candidate"][far] % len(SWIVELS)
+        around = np.clip(index[:, None] + COARSE * np.arange(-1, 2), 0, len(SWIVELS) - 1)
+        more = (twists[None, :, None] + around[:, None, :]).reshape(len(far), -1)
+        if more.shape[1]:
+            _improve(chosen, lowest, far, more, geometry, free_rows)
+        at = chosen["candidate"][far]
+        index, twist = at % len(SWIVELS), at - at % len(SWIVELS)
+        steps = np.array([step for step in range(1 - COARSE, COARSE) if step])
+        between = np.clip(index[:, None] + steps, 0, len(SWIVELS) - 1)
+        _improve(chosen, lowest, far, twist[:, None] + between, geometry, free_rows)
+    return chosen
 
 
 def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndarray,

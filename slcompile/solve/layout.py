@@ -336,7 +336,10 @@ def _way(a: np.ndarray, b: np.ndarray, wrists_a: np.ndarray, wrists_b: np.ndarra
     if not len(a):
         return None
     degrees = float(np.degrees(angles_between(a, b)).max())
-    hand = float(np.linalg.norm(wrists_a - wrists_b, axis=-1).max()) if len(wrists_a) else 0.0
+    # the longest travel: sqrt of the largest square (sqrt keeps the order, to the bit)
+    travel = wrists_a - wrists_b
+    hand = float(np.sqrt(np.add.reduce(travel * travel, axis=-1).max())) if len(wrists_a) \
+        else 0.0
     if degrees < 0.05 and hand < 1e-4:
         return None
     return degrees, hand

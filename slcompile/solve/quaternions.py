@@ -41,7 +41,8 @@ def slerp(q0: ArrayLike, q1: ArrayLike, fraction: ArrayLike) -> np.ndarray:
 def angles_between(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """Rotation angles (radians) between unit quaternions p and q, elementwise over the
     leading axes (either hemisphere)."""
-    dot = np.abs(np.sum(np.asarray(p, float) * np.asarray(q, float), axis=-1))
+    # np.add.reduce is what np.sum calls, without its wrapper (thousands of calls a part)
+    dot = np.abs(np.add.reduce(np.asarray(p, float) * np.asarray(q, float), axis=-1))
     return 2 * np.arccos(np.clip(dot, 0.0, 1.0))
 
 
