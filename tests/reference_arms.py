@@ -2,7 +2,8 @@
 (``slcompile/native/arms.c``): the reference that tests/test_native_arms.py holds the C kernel
 to.  ``arms`` and ``scored`` are the former ``slcompile.solve.arms._arms`` and ``_scored``,
 unchanged but for taking their geometry as a :class:`Geometry`; ``chain_pose`` is the former
-``slcompile.solve.arms.chain_pose``."""
+``slcompile.solve.arms.chain_pose``; ``geometry`` is the former ``_geometry`` with its
+``_clavicle_help`` (using the C chain, as they did), giving its rows and base."""
 
 from __future__ import annotations
 
@@ -10,9 +11,11 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
-from slcompile.body.limits import apply_limits, matrix_from_quaternion
+from slcompile.body.limits import apply_limits, matrix_from_quaternion, quaternion_multiply
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arm import (
+    COMFORT,
+    POLE,
     SHOULDER_CLAMP_COST,
     SWIVEL_COST,
     _flexion,
@@ -28,7 +31,9 @@ from slcompile.solve.arms import (
     SWIVELS,
     TWISTS,
     UNREAD_COST,
+    _arm_at_rest,
 )
+from slcompile.solve.arms import chain_pose as c_chain_pose  # the C chain (this one's below)
 from slcompile.solve.kinematics import ancestors, cross, q_wxyz_from_matrix
 
 
@@ -183,3 +188,65 @@ def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray]
             skeleton.offset(name), float)
         orientations[name] = parent_m if local_m is None else parent_m @ local_m
     return positions, orientations
+
+
+def _clavicle_help(skeleton: Skeleton, prefix: str, targets: np.ndarray, base: dict,
+                   rows: int, reach: float) -> dict[str, np.ndarray]:
+    """Acromioclavicular rotations turning the clavicle toward far targets (planning only:
+    the final limits are applied with the rest of the arm)."""
+    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
+    positions, orientations = c_chain_pose(skeleton, shoulder, base, rows)
+    excess = np.linalg.norm(targets - positions[shoulder], axis=-1) - COMFORT * reach
+    current = base.get(ac, np.tile([1.0, 0.0, 0.0, 0.0], (rows, 1)))
+    far = excess > 0
+    if not far.any():
+        return {ac: current}
+    v = positions[shoulder] - positions[ac]
+    u = targets - positions[ac]
+    axis = cross(v, u)
+    norm_axis = np.linalg.norm(axis, axis=-1)
+    cos_between = np.einsum("ni,ni->n", v, u) / (np.linalg.norm(v, axis=-1)
+                                                 * np.linalg.norm(u, axis=-1))
+    between = np.arccos(np.clip(cos_between, -1.0, 1.0))
+    angle = np.where(far & (norm_axis > 1e-9),
+                     np.minimum(between, np.maximum(excess, 0) / np.linalg.norm(v, axis=-1)),
+                     0.0)
+    parent = orientations[skeleton[ac].parent]
+    local_axis = np.einsum("nji,nj->ni", parent, axis) / np.maximum(norm_axis, 1e-12)[:, None]
+    turn = np.concatenate([np.cos(angle / 2)[:, None],
+                           np.sin(angle / 2)[:, None] * local_axis], axis=-1)
+    wanted = quaternion_multiply(turn, current)
+    return {ac: apply_limits({ac: wanted}, skeleton)[0][ac]}
+
+
+def geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndarray,
+             base: Mapping[str, np.ndarray] | None
+             ) -> tuple[tuple[np.ndarray, ...], dict[str, np.ndarray]]:
+    """The rows an arm solve's candidates are built from (distance, t_hat, q, side_q and the
+    hand in the clavicle's frame), and the rotations above the arm (``base`` with the
+    clavicle turned toward far targets)."""
+    prefix = _side_prefix(side)
+    rows = len(targets)
+    base = {k: np.asarray(v, float) for k, v in (base or {}).items()}
+    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
+    reach, _ = skeleton.derived(("arms", side), lambda: _arm_at_rest(skeleton, side))
+    out = -1.0 if side == "right" else 1.0
+
+    base.update(_clavicle_help(skeleton, prefix, targets, base, rows, reach))
+    positions, orientations = c_chain_pose(skeleton, shoulder, base, rows)
+    parent = orientations[ac]
+    parent_t = np.transpose(parent, (0, 2, 1))
+    local = np.einsum("nij,nj->ni", parent_t, targets - positions[shoulder])
+    distance = np.linalg.norm(local, axis=-1)
+    pole = np.einsum("nij,j->ni", parent_t, np.array([out * POLE[0], POLE[1], POLE[2]]))
+    t_hat = np.where(distance[:, None] > 1e-9, local / np.maximum(distance, 1e-12)[:, None],
+                     pole / np.linalg.norm(pole, axis=-1, keepdims=True))
+    q = pole - np.einsum("ni,ni->n", pole, t_hat)[:, None] * t_hat
+    degenerate = np.linalg.norm(q, axis=-1) < 1e-6
+    if degenerate.any():  # target straight along the pole: bend the elbow backward
+        back = np.einsum("nij,j->ni", parent_t[degenerate], np.array([0.0, 0.0, -1.0]))
+        th = t_hat[degenerate]
+        q[degenerate] = back - np.einsum("ni,ni->n", back, th)[:, None] * th
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    side_q = cross(t_hat, q)
+    return (distance, t_hat, q, side_q, parent_t @ hands), base

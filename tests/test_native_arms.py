@@ -8,6 +8,7 @@ import pytest
 
 import reference_arms
 from slcompile.body import load_skeleton
+from slcompile.solve.arm import POLE
 from slcompile.solve.arms import (SWIVELS, TWISTS, _arms, _geometry, _scored, chain_pose,
                                    hand_orientations)
 from slcompile.solve.kinematics import ancestors
@@ -57,6 +58,55 @@ def test_the_c_candidates_are_the_reference_to_rounding(side, near):
     for key, value in fixed.items():
         assert np.allclose(value, arm[key].reshape(len(candidates), len(rows), *value.shape[1:])[
             rows % len(candidates), rows], rtol=0, atol=0), key
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+@pytest.mark.parametrize("turned", [False, True])
+def test_the_c_geometry_is_the_reference_to_rounding(side, turned):
+    """The C geometry (with the clavicle's help) against the numpy form it replaced, on
+    targets near and far (a tenth beyond reach: the clavicle turns, through its limits), a
+    few straight along the elbow's pole from the shoulder (the backward bend), and with the
+    spine and the clavicle already turned in each row or not."""
+    count = 300
+    rng = np.random.default_rng(11 + turned)
+    x = -0.25 if side == "right" else 0.25
+    targets = np.array([x, 1.25, 0.25]) + rng.normal(scale=[0.2, 0.25, 0.15], size=(count, 3))
+    targets[: count // 10] *= 3
+    hands = hand_orientations(SKELETON, side, rng.normal(size=(count, 3)),
+                              rng.normal(size=(count, 3)))
+    prefix = "r_" if side == "right" else "l_"
+    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
+    base = {}
+    if turned:
+        for name in ("vl5", ac):
+            quats = np.array([1.0, 0.0, 0.0, 0.0]) + rng.normal(scale=0.1, size=(count, 4))
+            base[name] = quats / np.linalg.norm(quats, axis=1, keepdims=True)
+    # three rows whose targets are well within reach (0.4 m of the shoulder; the clavicle
+    # helps beyond 0.9 of 0.57 m) moved onto the pole, in the clavicle's frame as the
+    # geometry leaves it (through its limits, as some row is far)
+    settled = reference_arms.geometry(SKELETON, side, targets, hands, base)[1]
+    positions, orientations = chain_pose(SKELETON, shoulder, settled, count)
+    reach = np.linalg.norm(targets - positions[shoulder], axis=1)
+    along = np.flatnonzero(reach < 0.4)[:3]
+    assert len(along) == 3
+    pole = orientations[ac] @ np.array([(-1.0 if side == "right" else 1.0) * POLE[0], POLE[1],
+                                        POLE[2]])
+    targets[along] = positions[shoulder][along] + 0.3 * pole[along] / np.linalg.norm(
+        pole[along], axis=1, keepdims=True)
+    want_rows, want_base = reference_arms.geometry(SKELETON, side, targets, hands, base)
+    g, got_base = _geometry(SKELETON, side, targets, hands, base, None)
+    assert set(got_base) == set(want_base) == set(base) | {ac}
+    for name, value in want_base.items():
+        np.testing.assert_allclose(got_base[name], value, rtol=0, atol=1e-12, err_msg=name)
+    for got, want, name in zip(g.rows, want_rows, ("distance", "t_hat", "q", "side_q", "hand")):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=name)
+    clavicle = base.get(ac, np.tile([1.0, 0.0, 0.0, 0.0], (count, 1)))
+    assert (np.abs(got_base[ac] - clavicle).max(axis=1)[: count // 10] > 1e-3).any()
+    if not turned:  # at rest the clavicle is within its limits: rows within reach keep it
+        np.testing.assert_array_equal(got_base[ac][along], clavicle[along])
+    # those rows' targets lie along the pole (fixed in the clavicle's frame): the backward bend
+    local_pole = np.array([(-1.0 if side == "right" else 1.0) * POLE[0], POLE[1], POLE[2]])
+    assert (np.abs(g.rows[1][along] @ local_pole) / np.linalg.norm(local_pole) > 1 - 1e-9).all()
 
 
 @pytest.mark.parametrize("tip", ["r_wrist", "l_shoulder", "skullbase"])

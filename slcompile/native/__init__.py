@@ -86,6 +86,12 @@ def _load() -> ctypes.CDLL:
                                        _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8,
                                        ctypes.c_void_p]
     library.arm_candidates.restype = None
+    library.arm_geometry_rows.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
+                                          _F64, _U8, _F64, ctypes.c_int64, ctypes.c_int64,
+                                          ctypes.c_int64, _F64, _F64, ctypes.c_double, _F64,
+                                          ctypes.POINTER(JointBox), _F64, _F64, _F64, _F64,
+                                          _F64, _F64, _F64]
+    library.arm_geometry_rows.restype = None
     library.stored_rotations.argtypes = [_F64, ctypes.c_int64, _I64, ctypes.c_void_p]
     library.stored_rotations.restype = None
     return library
@@ -234,6 +240,40 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
         _at(first_bend), _at(first_p), _at(first_done),
         None if row_best is None else _at(row_best))
     return {**out, **scored}
+
+
+def arm_geometry(constants: ArmConstants, parents: np.ndarray, offsets: np.ndarray,
+                 rotated: np.ndarray, local: np.ndarray, ac: int, shoulder: int,
+                 targets: np.ndarray, hands: np.ndarray, comfort_reach: float,
+                 pole_axis: np.ndarray, ac_box: JointBox) -> tuple[np.ndarray, ...]:
+    """``arms.c``'s ``arm_geometry_rows``: from the chain to the shoulder (``parents``,
+    ``offsets``; ``rotated`` (J,) and ``local`` (J, N, 4) its rows' local rotations; ``ac``
+    and ``shoulder`` chain indices), wrist ``targets`` (N, 3) and ``hands`` (N, 3, 3): the
+    clavicle's rotations (N, 4, turned toward targets beyond ``comfort_reach`` and through
+    ``ac_box``), and in its frame each row's distance (N,), direction to the target, elbow
+    side and the side across it (N, 3 each) and hand asked for (N, 3, 3).  See
+    :func:`slcompile.solve.arms._geometry`."""
+    rows = len(targets)
+    joints = len(parents)
+    targets = np.ascontiguousarray(targets, dtype=np.float64)
+    hands = np.ascontiguousarray(hands, dtype=np.float64)
+    if targets.shape != (rows, 3) or hands.shape != (rows, 3, 3) \
+            or local.shape != (joints, rows, 4):
+        raise ValueError(f"arm_geometry: targets {targets.shape}, hands {hands.shape}, "
+                         f"local {local.shape}")
+    rotated = np.array(rotated, dtype=np.uint8)  # written: the clavicle's becomes rotated
+    local = np.array(local, dtype=np.float64)  # written: the clavicle's rotations
+    pole_axis = np.ascontiguousarray(pole_axis, dtype=np.float64)
+    positions, orientations = np.empty((joints, rows, 3)), np.empty((joints, rows, 3, 3))
+    distance, t_hat, q, side_q = (np.empty(rows), np.empty((rows, 3)), np.empty((rows, 3)),
+                                  np.empty((rows, 3)))
+    to_hand = np.empty((rows, 3, 3))
+    _LIBRARY.arm_geometry_rows(
+        ctypes.byref(constants), joints, _at(parents), _at(offsets), _at(rotated), _at(local),
+        rows, ac, shoulder, _at(targets), _at(hands), float(comfort_reach), _at(pole_axis),
+        ctypes.byref(ac_box), _at(positions), _at(orientations), _at(distance), _at(t_hat),
+        _at(q), _at(side_q), _at(to_hand))
+    return local[ac], distance, t_hat, q, side_q, to_hand
 
 
 def stored_rotations(tracks: list[np.ndarray]) -> np.ndarray:

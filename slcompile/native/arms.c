@@ -265,3 +265,133 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
         if (row_best && score_out[n] < row_best[row]) row_best[row] = score_out[n];
     }
 }
+
+static double np_minimum(double a, double b) {  /* np.minimum: NaN wins */
+    if (isnan(a) || isnan(b)) return NAN;
+    return a <= b ? a : b;
+}
+
+static double np_maximum(double a, double b) {  /* np.maximum: NaN wins */
+    if (isnan(a) || isnan(b)) return NAN;
+    return a >= b ? a : b;
+}
+
+static double norm3(const double *a) { return sqrt(dot3(a, a)); }
+
+/* a . b as numpy's einsum("ni,ni->n") sums three products here: in two lanes, (0 + 2) + 1 */
+static double einsum_dot3(const double *a, const double *b) {
+    return (a[0] * b[0] + a[2] * b[2]) + a[1] * b[1];
+}
+
+/* a' v for a 3x3 frame a (the frame's transpose times v) */
+static void transposed_times(const double a[3][3], const double *v, double *out) {
+    for (int i = 0; i < 3; i++) out[i] = a[0][i] * v[0] + a[1][i] * v[1] + a[2][i] * v[2];
+}
+
+/* What an arm solve starts from (slcompile.solve.arms._geometry, with _clavicle_help), row
+ * by row.  The chain runs from the root to the shoulder (joints, parents, offsets as
+ * chain_pose_rows takes them; rotated and locals (J, N, 4) the rows' local rotations, the
+ * clavicle's at chain index ac written here, as the base it leaves); shoulder is the
+ * shoulder's chain index.  First the clavicle turns toward targets beyond comfort_reach of
+ * the shoulder (where any row's is, every row goes through the clavicle's limits, ac_box,
+ * as apply_limits would take them all), then, in the clavicle's frame: each row's
+ * shoulder->target distance and direction t_hat (N, 3), the natural elbow side q from the
+ * pole (x already turned to the side) and the side across it, side_q (N, 3), and the hand
+ * asked for, to_hand (N, 3, 3).  positions and orientations are scratch for the chain's pose
+ * (J, N, 3 and J, N, 3, 3). */
+void arm_geometry_rows(const ArmConstants *k, int64_t joints, const int64_t *parents,
+                       const double *offsets, uint8_t *rotated, double *locals, int64_t rows,
+                       int64_t ac, int64_t shoulder, const double *targets,
+                       const double *hands, double comfort_reach, const double *pole_axis,
+                       const JointBox *ac_box, double *positions, double *orientations,
+                       double *distance, double *t_hat, double *q, double *side_q,
+                       double *to_hand) {
+    static const double identity[4] = {1.0, 0.0, 0.0, 0.0};
+    static const double backward[3] = {0.0, 0.0, -1.0};
+    double *clavicle = locals + 4 * ac * rows;
+    chain_pose_rows(joints, parents, offsets, rotated, locals, rows, positions, orientations);
+    int any_far = 0;
+    for (int64_t r = 0; r < rows; r++) {
+        const double *at_shoulder = positions + 3 * (shoulder * rows + r);
+        const double *target = targets + 3 * r;
+        double d[3] = {target[0] - at_shoulder[0], target[1] - at_shoulder[1],
+                       target[2] - at_shoulder[2]};
+        if (norm3(d) - comfort_reach > 0) any_far = 1;
+    }
+    if (!rotated[ac])
+        for (int64_t r = 0; r < rows; r++)
+            for (int n = 0; n < 4; n++) clavicle[4 * r + n] = identity[n];
+    if (any_far) {
+        int64_t up = parents[ac];
+        for (int64_t r = 0; r < rows; r++) {
+            const double *at_shoulder = positions + 3 * (shoulder * rows + r);
+            const double *at_ac = positions + 3 * (ac * rows + r);
+            const double *target = targets + 3 * r;
+            const double (*parent)[3] = (const double (*)[3])(orientations + 9 * (up * rows + r));
+            double d[3], v[3], u[3], axis[3], local_axis[3];
+            for (int i = 0; i < 3; i++) {
+                d[i] = target[i] - at_shoulder[i];
+                v[i] = at_shoulder[i] - at_ac[i];
+                u[i] = target[i] - at_ac[i];
+            }
+            double excess = norm3(d) - comfort_reach;
+            cross3(v, u, axis);
+            double norm_axis = norm3(axis);
+            double cos_between = einsum_dot3(v, u) / (norm3(v) * norm3(u));
+            double between = acos(clip(cos_between, -1.0, 1.0));
+            double angle = (excess > 0 && norm_axis > 1e-9)
+                ? np_minimum(between, np_maximum(excess, 0.0) / norm3(v)) : 0.0;
+            transposed_times(parent, axis, local_axis);
+            double scale = np_maximum(norm_axis, 1e-12);
+            double half = angle / 2;
+            double turn[4] = {cos(half), sin(half) * (local_axis[0] / scale),
+                              sin(half) * (local_axis[1] / scale),
+                              sin(half) * (local_axis[2] / scale)};
+            double *c = clavicle + 4 * r;  /* quaternion_multiply(turn, current) */
+            double wanted[4] = {
+                turn[0] * c[0] - turn[1] * c[1] - turn[2] * c[2] - turn[3] * c[3],
+                turn[0] * c[1] + turn[1] * c[0] + turn[2] * c[3] - turn[3] * c[2],
+                turn[0] * c[2] - turn[1] * c[3] + turn[2] * c[0] + turn[3] * c[1],
+                turn[0] * c[3] + turn[1] * c[2] - turn[2] * c[1] + turn[3] * c[0]};
+            limited(k, ac_box, wanted, c);
+        }
+    }
+    rotated[ac] = 1;
+    chain_pose_rows(joints, parents, offsets, rotated, locals, rows, positions, orientations);
+    for (int64_t r = 0; r < rows; r++) {
+        const double *at_shoulder = positions + 3 * (shoulder * rows + r);
+        const double *target = targets + 3 * r;
+        const double (*frame)[3] = (const double (*)[3])(orientations + 9 * (ac * rows + r));
+        double d[3], local[3], pole[3], *t = t_hat + 3 * r, *e = q + 3 * r;
+        for (int i = 0; i < 3; i++) d[i] = target[i] - at_shoulder[i];
+        transposed_times(frame, d, local);
+        distance[r] = norm3(local);
+        transposed_times(frame, pole_axis, pole);
+        if (distance[r] > 1e-9) {
+            double scale = np_maximum(distance[r], 1e-12);
+            for (int i = 0; i < 3; i++) t[i] = local[i] / scale;
+        } else {
+            double scale = norm3(pole);
+            for (int i = 0; i < 3; i++) t[i] = pole[i] / scale;
+        }
+        double along = einsum_dot3(pole, t);
+        for (int i = 0; i < 3; i++) e[i] = pole[i] - along * t[i];
+        if (norm3(e) < 1e-6) {  /* target straight along the pole: bend the elbow backward */
+            double back[3];
+            transposed_times(frame, backward, back);
+            along = einsum_dot3(back, t);
+            for (int i = 0; i < 3; i++) e[i] = back[i] - along * t[i];
+        }
+        double scale = norm3(e);
+        for (int i = 0; i < 3; i++) e[i] = e[i] / scale;
+        cross3(t, e, side_q + 3 * r);
+        double (*hand)[3] = (double (*)[3])(to_hand + 9 * r);
+        const double (*asked)[3] = (const double (*)[3])(hands + 9 * r);
+        /* the frame's transpose times the hand, as numpy's matmul gives it (BLAS: fused
+         * multiply-adds in turn) */
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                hand[i][j] = fma(frame[2][i], asked[2][j],
+                                 fma(frame[1][i], asked[1][j], frame[0][i] * asked[0][j]));
+    }
+}

@@ -49,7 +49,6 @@ from slcompile.body.limits import (
     LIMIT_TOLERANCE_DEGREES,
     apply_limits,
     kernel_box,
-    quaternion_multiply,
 )
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arm import (
@@ -162,35 +161,6 @@ def _chain(skeleton: Skeleton, tip: str) -> tuple[tuple[str, ...], np.ndarray, n
 
 def _changed(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     return any_of_four(before != after)
-
-
-def _clavicle_help(skeleton: Skeleton, prefix: str, targets: np.ndarray, base: dict,
-                   rows: int, reach: float) -> dict[str, np.ndarray]:
-    """Acromioclavicular rotations turning the clavicle toward far targets (planning only:
-    the final limits are applied with the rest of the arm)."""
-    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
-    positions, orientations = chain_pose(skeleton, shoulder, base, rows)
-    excess = np.linalg.norm(targets - positions[shoulder], axis=-1) - COMFORT * reach
-    current = base.get(ac, np.tile([1.0, 0.0, 0.0, 0.0], (rows, 1)))
-    far = excess > 0
-    if not far.any():
-        return {ac: current}
-    v = positions[shoulder] - positions[ac]
-    u = targets - positions[ac]
-    axis = cross(v, u)
-    norm_axis = np.linalg.norm(axis, axis=-1)
-    cos_between = np.einsum("ni,ni->n", v, u) / (np.linalg.norm(v, axis=-1)
-                                                 * np.linalg.norm(u, axis=-1))
-    between = np.arccos(np.clip(cos_between, -1.0, 1.0))
-    angle = np.where(far & (norm_axis > 1e-9),
-                     np.minimum(between, np.maximum(excess, 0) / np.linalg.norm(v, axis=-1)),
-                     0.0)
-    parent = orientations[skeleton[ac].parent]
-    local_axis = np.einsum("nji,nj->ni", parent, axis) / np.maximum(norm_axis, 1e-12)[:, None]
-    turn = np.concatenate([np.cos(angle / 2)[:, None],
-                           np.sin(angle / 2)[:, None] * local_axis], axis=-1)
-    wanted = quaternion_multiply(turn, current)
-    return {ac: apply_limits({ac: wanted}, skeleton)[0][ac]}
 
 
 def solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndarray, *,
@@ -329,36 +299,43 @@ def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndar
               base: Mapping[str, np.ndarray] | None, pronation: np.ndarray | None
               ) -> tuple[_Geometry, dict[str, np.ndarray]]:
     """What the candidates of the rows are built from, and the rotations above the arm
-    (``base`` with the clavicle turned toward far targets)."""
-    prefix = _side_prefix(side)
+    (``base`` with the clavicle turned toward targets beyond ``COMFORT`` of the arm's reach),
+    worked out row by row in C (``arms.c``'s ``arm_geometry_rows``; the numpy form it
+    replaced is tests/reference_arms.py's ``geometry``)."""
     rows = len(targets)
     base = {k: np.asarray(v, float) for k, v in (base or {}).items()}
-    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
     reach, constants = skeleton.derived(("arms", side), lambda: _arm_at_rest(skeleton, side))
-    out = -1.0 if side == "right" else 1.0
-
-    base.update(_clavicle_help(skeleton, prefix, targets, base, rows, reach))
-    positions, orientations = chain_pose(skeleton, shoulder, base, rows)
-    parent = orientations[ac]
-    parent_t = np.transpose(parent, (0, 2, 1))
-    local = np.einsum("nij,nj->ni", parent_t, targets - positions[shoulder])
-    distance = np.linalg.norm(local, axis=-1)
-    pole = np.einsum("nij,j->ni", parent_t, np.array([out * POLE[0], POLE[1], POLE[2]]))
-    t_hat = np.where(distance[:, None] > 1e-9, local / np.maximum(distance, 1e-12)[:, None],
-                     pole / np.linalg.norm(pole, axis=-1, keepdims=True))
-    q = pole - np.einsum("ni,ni->n", pole, t_hat)[:, None] * t_hat
-    degenerate = np.linalg.norm(q, axis=-1) < 1e-6
-    if degenerate.any():  # target straight along the pole: bend the elbow backward
-        back = np.einsum("nij,j->ni", parent_t[degenerate], np.array([0.0, 0.0, -1.0]))
-        th = t_hat[degenerate]
-        q[degenerate] = back - np.einsum("ni,ni->n", back, th)[:, None] * th
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    side_q = cross(t_hat, q)
+    names, parents, offsets, ac, shoulder, pole, ac_box = skeleton.derived(
+        ("arm geometry", side), lambda: _geometry_constants(skeleton, side))
+    rotated = np.array([name in base for name in names])
+    local = np.empty((len(names), rows, 4))
+    for n, name in enumerate(names):
+        if rotated[n]:
+            local[n] = base[name]
+    clavicle, distance, t_hat, q, side_q, to_hand = native.arm_geometry(
+        constants, parents, offsets, rotated, local, ac, shoulder, targets, hands,
+        COMFORT * reach, pole, ac_box)
+    base[names[ac]] = clavicle
     geometry = _Geometry(
-        rows=(distance, t_hat, q, side_q, parent_t @ hands),
+        rows=(distance, t_hat, q, side_q, to_hand),
         near=None if pronation is None else np.asarray(pronation, float),
         constants=constants)
     return geometry, base
+
+
+def _geometry_constants(skeleton: Skeleton, side: str) -> tuple:
+    """What :func:`_geometry` takes from the skeleton alone: the chain from the root to the
+    shoulder (names, parents, offsets), the clavicle's and the shoulder's places in it, the
+    pole (the elbow's natural side, turned to this side) and the clavicle's limits."""
+    prefix = _side_prefix(side)
+    ac, shoulder = prefix + "acromioclavicular", prefix + "shoulder"
+    names, parents, offsets = skeleton.derived(("chain", shoulder),
+                                               lambda: _chain(skeleton, shoulder))
+    out = -1.0 if side == "right" else 1.0
+    pole = np.array([out * POLE[0], POLE[1], POLE[2]])
+    pole.flags.writeable = False
+    return (names, parents, offsets, names.index(ac), names.index(shoulder), pole,
+            kernel_box(skeleton, ac))
 
 
 def _arm_at_rest(skeleton: Skeleton, side: str) -> tuple[float, native.ArmConstants]:
