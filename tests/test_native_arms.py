@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 
 import reference_arms
+from slcompile import native
 from slcompile.body import load_skeleton
+from slcompile.body.limits import apply_limits, kernel_box
 from slcompile.solve.arm import POLE
-from slcompile.solve.arms import (SWIVELS, TWISTS, _arms, _geometry, _scored, chain_pose,
-                                   hand_orientations)
+from slcompile.solve.arms import (SWIVELS, TWISTS, _arm_at_rest, _arms, _geometry, _scored,
+                                   chain_pose, hand_orientations)
 from slcompile.solve.kinematics import ancestors
 
 SKELETON = load_skeleton()
@@ -107,6 +109,25 @@ def test_the_c_geometry_is_the_reference_to_rounding(side, turned):
     # those rows' targets lie along the pole (fixed in the clavicle's frame): the backward bend
     local_pole = np.array([(-1.0 if side == "right" else 1.0) * POLE[0], POLE[1], POLE[2]])
     assert (np.abs(g.rows[1][along] @ local_pole) / np.linalg.norm(local_pole) > 1 - 1e-9).all()
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_the_arm_joints_limited_row_by_row_are_apply_limits_to_the_bit(side):
+    """The arm solve's own clamp of its four joints (native.limit_rows, each with its box)
+    gives what apply_limits gives, bit for bit, on rotations inside and far outside."""
+    rng = np.random.default_rng(5)
+    prefix = "r_" if side == "right" else "l_"
+    names = [prefix + n for n in ("acromioclavicular", "shoulder", "elbow", "wrist")]
+    rotations = {}
+    for n, name in enumerate(names):
+        quats = np.array([1.0, 0.0, 0.0, 0.0]) + rng.normal(scale=0.2 + n * 0.3, size=(200, 4))
+        rotations[name] = quats / np.linalg.norm(quats, axis=1, keepdims=True)
+    want, report = apply_limits(rotations, SKELETON)
+    assert report.count > 0  # some rows outside, so the clamp is exercised
+    constants = _arm_at_rest(SKELETON, side)[1]
+    for name in names:
+        got = native.limit_rows(constants, kernel_box(SKELETON, name), rotations[name])
+        np.testing.assert_array_equal(got, want[name], err_msg=name)
 
 
 @pytest.mark.parametrize("tip", ["r_wrist", "l_shoulder", "skullbase"])

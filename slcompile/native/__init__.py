@@ -92,6 +92,9 @@ def _load() -> ctypes.CDLL:
                                           ctypes.POINTER(JointBox), _F64, _F64, _F64, _F64,
                                           _F64, _F64, _F64]
     library.arm_geometry_rows.restype = None
+    library.limit_rows.argtypes = [ctypes.POINTER(ArmConstants), ctypes.POINTER(JointBox), _F64,
+                                   ctypes.c_int64, _F64]
+    library.limit_rows.restype = None
     library.stored_rotations.argtypes = [_F64, ctypes.c_int64, _I64, ctypes.c_void_p]
     library.stored_rotations.restype = None
     return library
@@ -274,6 +277,17 @@ def arm_geometry(constants: ArmConstants, parents: np.ndarray, offsets: np.ndarr
         ctypes.byref(ac_box), _at(positions), _at(orientations), _at(distance), _at(t_hat),
         _at(q), _at(side_q), _at(to_hand))
     return local[ac], distance, t_hat, q, side_q, to_hand
+
+
+def limit_rows(constants: ArmConstants, box: JointBox, quats: np.ndarray) -> np.ndarray:
+    """``arms.c``'s ``limit_rows``: one joint's rotations (N, 4) through its limits ``box``
+    with the arm's thresholds (``constants``), each row as
+    :func:`slcompile.body.limits.apply_limits` clamps it."""
+    (quats,) = _rows(quats, width=(4,))
+    out = np.empty((len(quats), 4))
+    _LIBRARY.limit_rows(ctypes.byref(constants), ctypes.byref(box), _at(quats), len(quats),
+                        _at(out))
+    return out
 
 
 def stored_rotations(tracks: list[np.ndarray]) -> np.ndarray:

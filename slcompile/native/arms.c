@@ -395,3 +395,11 @@ void arm_geometry_rows(const ArmConstants *k, int64_t joints, const int64_t *par
                                  fma(frame[1][i], asked[1][j], frame[0][i] * asked[0][j]));
     }
 }
+
+/* Rotations (N, 4) of one joint through its limits (box), each row as apply_limits clamps
+ * it (clamp_rows of limits.c; a free joint's rows as they are): for an arm solve's four
+ * joints without apply_limits' checks and report, which the solver does not use. */
+void limit_rows(const ArmConstants *k, const JointBox *box, const double *quats, int64_t rows,
+                double *out) {
+    for (int64_t r = 0; r < rows; r++) limited(k, box, quats + 4 * r, out + 4 * r);
+}

@@ -28,8 +28,9 @@ Far targets: the acromioclavicular joint turns the clavicle toward a target beyo
 of the arm's reach (step 1 of the single solver); the spine is left to the torso's own
 non-manual rotations (``base``), since the two arms share it.
 
-Every returned rotation has been through :func:`slcompile.body.apply_limits` exactly once;
-``clamped`` counts, per row, the joint rotations it changed.
+Every returned rotation has been through the joint limits exactly once, each row clamped as
+:func:`slcompile.body.apply_limits` clamps it; ``clamped`` counts, per row, the joint rotations
+the limits changed.
 
 Each candidate's arm, its clamps and its score are worked out in C, one pass over all the
 candidates of a call (``slcompile/native/arms.c``, held to its former numpy form by
@@ -47,7 +48,6 @@ from slcompile import native
 from slcompile.body.limits import (
     LIMIT_THRESHOLDS,
     LIMIT_TOLERANCE_DEGREES,
-    apply_limits,
     kernel_box,
 )
 from slcompile.body.skeleton import Skeleton
@@ -244,10 +244,13 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     for joint, key in ((shoulder, "q_sh"), (wrist, "q_wr")):
         requested[joint][free_rows] = chosen[key]
         requested[joint][fixed_rows] = fixed_arm[key]
-    # a free row's shoulder and wrist went through the limits when its candidate was scored
-    limited, _ = apply_limits({ac: base[ac], elbow: q_elbow,
-                               shoulder: fixed_arm["q_sh"], wrist: fixed_arm["q_wr"]},
-                              skeleton)
+    # a free row's shoulder and wrist went through the limits when its candidate was scored;
+    # the rest go through them here, each row clamped as apply_limits clamps it
+    boxes = skeleton.derived(("arm boxes", side), lambda: {
+        name: kernel_box(skeleton, name) for name in (ac, shoulder, elbow, wrist)})
+    limited = {name: native.limit_rows(geometry.constants, boxes[name], quats)
+               for name, quats in ((ac, base[ac]), (elbow, q_elbow),
+                                   (shoulder, fixed_arm["q_sh"]), (wrist, fixed_arm["q_wr"]))}
     for joint, key in ((shoulder, "limited_sh"), (wrist, "limited_wr")):
         done = np.empty((rows, 4))
         done[fixed_rows] = limited[joint]
