@@ -35,6 +35,7 @@ import math
 import os
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import time
 from pathlib import Path
@@ -124,8 +125,6 @@ def reference_seconds(repeats: int = 5) -> float:
 def interpreter() -> str:
     """The running Python: version, path and whether its configure arguments asked for
     profile-guided optimisation."""
-    import sysconfig
-
     optimised = "--enable-optimizations" in (sysconfig.get_config_var("CONFIG_ARGS") or "")
     return (f"Python {sys.version.split()[0]} at {sys.executable}"
             + (" (built with --enable-optimizations)" if optimised else ""))
