@@ -50,11 +50,11 @@ def _nan_outside(function):
     return safe
 
 
-def _with_libm(calls: list[int]) -> dict:
-    """numpy's inverse trigonometry replaced by the C library's; returns what was replaced."""
-    replaced = {}
+def _with_libm(calls: list[int]) -> None:
+    """numpy's inverse trigonometry replaced, for the rest of this process, by the C
+    library's, each call counted in ``calls[0]``."""
     for name, (function, arity) in LIBM.items():
-        numpy_own = replaced[name] = getattr(np, name)
+        numpy_own = getattr(np, name)
         each = np.frompyfunc(_nan_outside(function), arity, 1)
 
         def libm(*args, _each=each, _own=numpy_own, **keywords):
@@ -65,7 +65,6 @@ def _with_libm(calls: list[int]) -> dict:
             return np.asarray(result, float) if isinstance(result, np.ndarray) \
                 else np.float64(result)
         setattr(np, name, libm)
-    return replaced
 
 
 def _compiled(text: str) -> bytes:

@@ -134,14 +134,22 @@ def chain_pose(skeleton: Skeleton, tip: str, rotations: Mapping[str, np.ndarray]
     per-row joint-local rotations (N, 4) (missing joints at rest), in one C pass
     (``slcompile/native/chain.c``)."""
     names, parents, offsets = skeleton.derived(("chain", tip), lambda: _chain(skeleton, tip))
+    rotated, local = _chain_locals(names, rotations, rows)
+    positions, orientations = native.chain_pose_rows(parents, offsets, rotated, local)
+    return ({name: positions[n] for n, name in enumerate(names)},
+            {name: orientations[n] for n, name in enumerate(names)})
+
+
+def _chain_locals(names: tuple[str, ...], rotations: Mapping[str, np.ndarray], rows: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Which joints of a chain ``rotations`` turns (J,) and their per-row local rotations
+    (J, N, 4; the others' rows unset), as the C chain takes them."""
     rotated = np.array([name in rotations for name in names])
     local = np.empty((len(names), rows, 4))
     for n, name in enumerate(names):
         if rotated[n]:
             local[n] = rotations[name]
-    positions, orientations = native.chain_pose_rows(parents, offsets, rotated, local)
-    return ({name: positions[n] for n, name in enumerate(names)},
-            {name: orientations[n] for n, name in enumerate(names)})
+    return rotated, local
 
 
 def _chain(skeleton: Skeleton, tip: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
@@ -246,8 +254,7 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
         requested[joint][fixed_rows] = fixed_arm[key]
     # a free row's shoulder and wrist went through the limits when its candidate was scored;
     # the rest go through them here, each row clamped as apply_limits clamps it
-    boxes = skeleton.derived(("arm boxes", side), lambda: {
-        name: kernel_box(skeleton, name) for name in (ac, shoulder, elbow, wrist)})
+    boxes = _arm_boxes(skeleton, side)
     limited = {name: native.limit_rows(geometry.constants, boxes[name], quats)
                for name, quats in ((ac, base[ac]), (elbow, q_elbow),
                                    (shoulder, fixed_arm["q_sh"]), (wrist, fixed_arm["q_wr"]))}
@@ -310,11 +317,7 @@ def _geometry(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.ndar
     reach, constants = skeleton.derived(("arms", side), lambda: _arm_at_rest(skeleton, side))
     names, parents, offsets, ac, shoulder, pole, ac_box = skeleton.derived(
         ("arm geometry", side), lambda: _geometry_constants(skeleton, side))
-    rotated = np.array([name in base for name in names])
-    local = np.empty((len(names), rows, 4))
-    for n, name in enumerate(names):
-        if rotated[n]:
-            local[n] = base[name]
+    rotated, local = _chain_locals(names, base, rows)
     clavicle, distance, t_hat, q, side_q, to_hand = native.arm_geometry(
         constants, parents, offsets, rotated, local, ac, shoulder, targets, hands,
         COMFORT * reach, pole, ac_box)
@@ -338,7 +341,15 @@ def _geometry_constants(skeleton: Skeleton, side: str) -> tuple:
     pole = np.array([out * POLE[0], POLE[1], POLE[2]])
     pole.flags.writeable = False
     return (names, parents, offsets, names.index(ac), names.index(shoulder), pole,
-            kernel_box(skeleton, ac))
+            _arm_boxes(skeleton, side)[ac])
+
+
+def _arm_boxes(skeleton: Skeleton, side: str) -> dict[str, native.JointBox]:
+    """The limits of the arm's four joints (clavicle, shoulder, elbow, wrist) as the C kernels
+    take them, worked out once per skeleton."""
+    prefix = _side_prefix(side)
+    return skeleton.derived(("arm boxes", side), lambda: {
+        prefix + name: kernel_box(skeleton, prefix + name) for name in ARM_JOINTS})
 
 
 def _arm_at_rest(skeleton: Skeleton, side: str) -> tuple[float, native.ArmConstants]:
