@@ -7,15 +7,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from slcompile.body import load_skeleton
-from slcompile.body.limits import (apply_limits, euler_from_quaternion, outside_box,
-                                   quaternion_from_euler)
+from slcompile.body.limits import apply_limits, outside_box, quaternion_from_euler
 from slcompile.ir.pose import JointKeys
 from slcompile.pipeline import check
 from slcompile.resolve import resolve
 from slcompile.solve import solve_arm
 from slcompile.solve.arms import hand_orientations, solve_arms
 from slcompile.solve.body import BodyModel
-from slcompile.solve.interpolate import PoseInterpolator, _lock_sine_along
+from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.motion import _inside_between, merge_shared, solve_plans
 from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.timing import minimum_jerk
@@ -132,24 +131,6 @@ def test_the_viewers_slerp_stays_within_the_limits_where_it_passes_the_lock():
                    np.broadcast_to(dense[1:, 0], (41, len(dense) - 1, 4)), fractions)
     clamped, _ = apply_limits({"r_shoulder": points.reshape(-1, 4)}, SKELETON)
     assert np.degrees(angles_between(clamped["r_shoulder"], points.reshape(-1, 4))).max() < 0.5
-
-
-@settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.sampled_from(("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")))
-def test_the_nearest_a_slerp_comes_to_the_lock_is_found_exactly(seed, order):
-    rng = np.random.default_rng(seed)
-    q0 = rng.normal(size=(20, 4))
-    q1 = q0 + rng.uniform(0.05, 1.0) * rng.normal(size=(20, 4))
-    q0, q1 = (q / np.linalg.norm(q, axis=1, keepdims=True) for q in (q0, q1))
-    sine, where = _lock_sine_along(order, q0, q1)
-    fractions = np.linspace(0.0, 1.0, 801)
-    along = np.abs(np.sin(np.stack([euler_from_quaternion(slerp(q0, q1, f), order)[:, 1]
-                                    for f in fractions])))
-    assert np.all(sine >= along.max(axis=0) - 1e-9)
-    assert np.allclose(sine, along.max(axis=0), atol=1e-5)
-    at = np.abs(np.sin(np.array([euler_from_quaternion(slerp(q0[i], q1[i], where[i])[None],
-                                                       order)[0, 1] for i in range(20)])))
-    assert np.allclose(at, sine, atol=1e-9)
 
 
 def test_minimum_jerk_rises_and_falls():

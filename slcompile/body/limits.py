@@ -138,7 +138,7 @@ def kernel_box(skeleton: Skeleton, name: str) -> native.JointBox:
     if limits is None:
         return native.JointBox(has_limits=0)
     ranges = limits.ranges_in_order
-    *axes, sign, _ = _kernel_order(limits.order)
+    *axes, sign, _ = kernel_order(limits.order)
     return native.JointBox(has_limits=1, axes=tuple(axes), sign=sign,
                            lo=tuple(np.radians([r.lo for r in ranges])),
                            hi=tuple(np.radians([r.hi for r in ranges])))
@@ -149,7 +149,7 @@ def euler_in_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray) 
     triples that lies in the box [lo, hi] (N, 3; radians) or nearer to it: a joint whose middle
     range reaches past 90 degrees (a shoulder raised above its height) has its pose there.
     In C (``slcompile/native/limits.c``)."""
-    return native.euler_in_box_rows(quats, _kernel_order(order), lo, hi)
+    return native.euler_in_box_rows(quats, kernel_order(order), lo, hi)
 
 
 def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
@@ -158,7 +158,7 @@ def outside_box(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
     (N, 3) of Euler ``order``: where both of a rotation's triples are (its second worked out
     only where its first is that far out: most rotations checked are inside with their
     first).  In C (``slcompile/native/limits.c``)."""
-    return native.outside_box_rows(quats, _kernel_order(order), lo, hi, tolerance)
+    return native.outside_box_rows(quats, kernel_order(order), lo, hi, tolerance)
 
 
 def halfway_outside(first: np.ndarray, last: np.ndarray, order: str, lo: np.ndarray,
@@ -167,11 +167,11 @@ def halfway_outside(first: np.ndarray, last: np.ndarray, order: str, lo: np.ndar
     lies more than ``tolerance`` outside the box [lo, hi] (N, 3) of Euler ``order`` halfway
     (where such a slerp strays furthest): :func:`outside_box` of their normalised sum, the
     shorter way, in one C pass."""
-    return native.halfway_outside_rows(first, last, _kernel_order(order), lo, hi, tolerance)
+    return native.halfway_outside_rows(first, last, kernel_order(order), lo, hi, tolerance)
 
 
 @functools.cache
-def _kernel_order(order: str) -> tuple[int, int, int, float, float]:
+def kernel_order(order: str) -> tuple[int, int, int, float, float]:
     """An Euler order as the C kernels take it: its axes, its sign, the gimbal threshold."""
     i, j, k = (AXES.index(a) for a in order)
     if len({i, j, k}) != 3:
@@ -230,7 +230,7 @@ def _clamp_rows(quats: np.ndarray, order: str, lo: np.ndarray, hi: np.ndarray,
 
     Worked out row by row in C (``slcompile/native/limits.c``): one pass over the batch.
     """
-    return native.clamp_rows(quats, _kernel_order(order), lo, hi, tolerance, _NEAR_GIMBAL,
+    return native.clamp_rows(quats, kernel_order(order), lo, hi, tolerance, _NEAR_GIMBAL,
                              _LOCK_CLAMP)
 
 
@@ -258,7 +258,7 @@ def euler_from_quaternion(quats: np.ndarray, order: str) -> np.ndarray:
     1e-16 / cos b; c is therefore taken from what is left of R once a and b are undone, which
     makes the triple give R back to rounding error however near the lock it is.  In C
     (``slcompile/native/limits.c``)."""
-    return native.euler_rows(quats, _kernel_order(order))
+    return native.euler_rows(quats, kernel_order(order))
 
 
 def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:
@@ -266,7 +266,7 @@ def quaternion_from_euler(angles: np.ndarray, order: str) -> np.ndarray:
     returns them: q = q3(c) q2(b) q1(a) about the axes i, j, k of ``order``, multiplied out
     (with e_i x e_j = s e_k, s = 1 for the even orders, -1 for the odd ones).  In C
     (``slcompile/native/limits.c``)."""
-    return native.quaternion_rows(angles, _kernel_order(order))
+    return native.quaternion_rows(angles, kernel_order(order))
 
 
 def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:

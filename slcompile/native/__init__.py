@@ -54,6 +54,18 @@ class ArmConstants(ctypes.Structure):
                 ("shoulder", JointBox), ("wrist", JointBox)]
 
 
+class SlerpCheck(ctypes.Structure):
+    """What the intervals of one :func:`slerps_inside` call share (``slerps.c``'s SlerpCheck):
+    the order group's Euler order and thresholds, the bound's product, the tolerance, the
+    lock's sine, the middle angle's sine form and the fractions a step near the lock is
+    checked at (``spread``: up to 16)."""
+
+    _fields_ = [("axes", ctypes.c_int * 3), ("sign", _D), ("gimbal", _D), ("near_gimbal", _D),
+                ("lock_clamp", _D), ("slerp_product", _D), ("tolerance", _D),
+                ("lock_pass_sine", _D), ("form", (_D * 4) * 4), ("lock_samples", ctypes.c_int64),
+                ("spread", _D * 16), ("spread_count", ctypes.c_int64)]
+
+
 def _load() -> ctypes.CDLL:
     path = _FOLDER / library_name(_FOLDER)
     if not path.exists():
@@ -97,6 +109,13 @@ def _load() -> ctypes.CDLL:
     library.limit_rows.restype = None
     library.stored_rotations.argtypes = [_F64, ctypes.c_int64, _I64, ctypes.c_void_p]
     library.stored_rotations.restype = None
+    library.slerps_inside.argtypes = [ctypes.POINTER(SlerpCheck), _F64, ctypes.c_int64, _F64,
+                                      _I64, _I64, _U8, ctypes.c_int64, _F64, _F64, ctypes.c_int,
+                                      _U8]
+    library.slerps_inside.restype = None
+    library.lock_sine_rows.argtypes = [ctypes.POINTER(SlerpCheck), _F64, _F64, ctypes.c_int64,
+                                       _F64, _F64]
+    library.lock_sine_rows.restype = None
     return library
 
 
@@ -303,3 +322,43 @@ def stored_rotations(tracks: list[np.ndarray]) -> np.ndarray:
     out = np.empty((values.size // 4, 4), np.float32)
     _LIBRARY.stored_rotations(_at(values), len(tracks), _at(shapes), _at(out))
     return out
+
+
+def slerps_inside(check: SlerpCheck, angles: np.ndarray, coupled: np.ndarray, pairs: np.ndarray,
+                  counts: np.ndarray, eased: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                  near_lock: bool, inside: np.ndarray) -> None:
+    """``slerps.c``'s ``slerps_inside`` for one order group: keys' Euler angles (K, J, 3), the
+    bound's products (K - 1, J), the intervals ``pairs`` (P,) with their step ``counts`` and
+    ``eased`` marks, the joints' boxes ``lo``, ``hi`` (J, 3).  ``inside`` (P,; bool,
+    C-contiguous) is cleared, in place, for each interval still marked whose slerps stray; see
+    :meth:`slcompile.solve.interpolate.PoseInterpolator._slerps_inside`."""
+    angles = np.ascontiguousarray(angles, dtype=np.float64)
+    keys, joints = angles.shape[:2]
+    coupled, lo, hi = (np.ascontiguousarray(a, dtype=np.float64) for a in (coupled, lo, hi))
+    pairs = np.ascontiguousarray(pairs, dtype=np.int64)
+    counts = np.ascontiguousarray(counts, dtype=np.int64)
+    eased = np.ascontiguousarray(eased, dtype=np.uint8)
+    count = len(pairs)
+    if (angles.shape != (keys, joints, 3) or coupled.shape != (max(keys - 1, 0), joints)
+            or lo.shape != (joints, 3) or hi.shape != (joints, 3)
+            or counts.shape != (count,) or eased.shape != (count,)
+            or inside.shape != (count,) or inside.dtype != np.bool_
+            or not inside.flags.c_contiguous
+            or (count and (pairs.min() < 0 or pairs.max() >= keys - 1))):
+        raise ValueError(f"slerps_inside: angles {angles.shape}, coupled {coupled.shape}, "
+                         f"{count} pairs, boxes {lo.shape}")
+    _LIBRARY.slerps_inside(ctypes.byref(check), _at(angles), joints, _at(coupled), _at(pairs),
+                           _at(counts), _at(eased), count, _at(lo), _at(hi), int(near_lock),
+                           _at(inside.view(np.uint8)))
+
+
+def lock_sine_rows(check: SlerpCheck, q0: np.ndarray, q1: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """``slerps.c``'s ``lock_sine_rows``: along the slerp from each q0 to its q1 (N, 4 each),
+    the largest |sin| of the middle angle of the check's order and the fraction of the way
+    where it is (what :func:`slerps_inside` decides a step near the lock by)."""
+    q0, q1 = _rows(q0, q1, width=(4, 4))
+    sine, nearest = np.empty(len(q0)), np.empty(len(q0))
+    _LIBRARY.lock_sine_rows(ctypes.byref(check), _at(q0), _at(q1), len(q0), _at(sine),
+                            _at(nearest))
+    return sine, nearest

@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slcompile.body.limits import (clamp_distance, euler_in_box, halfway_outside,
-                                   matrix_from_quaternion, outside_box, quaternion_from_euler)
+from slcompile import native
+from slcompile.body.limits import (LIMIT_THRESHOLDS, euler_in_box, kernel_order,
+                                   matrix_from_quaternion, quaternion_from_euler)
 from slcompile.body.skeleton import AXES, Skeleton
 from slcompile.solve.quaternions import any_of_four, slerp
 from slcompile.solve.timing import minimum_jerk
@@ -284,95 +285,37 @@ class PoseInterpolator:
         (``coupled``: its products per interval and joint), up to ``INSIDE_RADIANS`` halfway
         through each step (where a slerp strays furthest).  ``near_lock``: the intervals are
         near gimbal lock, where a slerp strays in a narrow spike as it passes the lock: a step
-        whose Euler way crosses it, or whose slerp comes within ``LOCK_PASS`` of it, is checked
-        along its length too (:meth:`_strays_along`)."""
+        whose Euler way crosses the lock (the slerp between its ends then takes another way,
+        which can leave the box far), or whose slerp comes within ``LOCK_PASS`` of it
+        (anywhere: one can dip nearer than either end; found exactly, as the sine of the
+        middle angle along the arc is a + r cos(2 t - phi) of a quadratic form,
+        :func:`_sine_form`), is checked along its length too: at its ``LOCK_SAMPLES``-ths
+        and within ``NEAREST_SPREAD`` of where it comes nearest the lock (the spike is
+        there), by how far the limits would turn each point.
+
+        Worked out interval by interval in C (``slcompile/native/slerps.c``), each interval
+        left at its first step found straying; the numpy form it replaced is
+        tests/reference_interpolate.py's ``slerps_inside``."""
         inside = np.ones(len(pairs), bool)
         for order in self._groups:
             if order is None:
                 continue
-            # the (interval, joint) pairs the bound does not clear, each split in its steps
-            interval, joint = np.nonzero(coupled[order][pairs] > SLERP_PRODUCT)
-            if not len(interval):
-                continue
-            points = counts[interval] + 1
-            entry = np.repeat(np.arange(len(interval)), points)
-            step = np.arange(len(entry)) - np.repeat(np.cumsum(points) - points, points)
-            uniform = step / counts[interval][entry]
-            fraction = np.where(eased[interval][entry], minimum_jerk(uniform), uniform)
-            pair, moving = pairs[interval][entry], joint[entry]
-            first = angles[order][pair, moving]
-            steps = first + fraction[:, None] * (angles[order][pair + 1, moving] - first)
-            starts = np.flatnonzero(step < counts[interval][entry])
             lo, hi = self._boxes[order]
-            quats = quaternion_from_euler(steps, order)  # once each: most end one step, start
-            strays = halfway_outside(quats[starts], quats[starts + 1], order,  # the next
-                                     lo[moving[starts]], hi[moving[starts]], INSIDE_RADIANS)
-            if near_lock:
-                # the steps whose Euler way crosses the lock (the slerp between its ends then
-                # takes another way, which can leave the box far), and those whose slerp comes
-                # within LOCK_PASS of the lock (anywhere: one can dip nearer than either end),
-                # are sampled along their length and around where the slerp comes nearest
-                # (the spike is there), by how far the limits would turn each point
-                b0, b1 = steps[starts, 1], steps[starts + 1, 1]
-                sine, nearest = _lock_sine_along(order, quats[starts], quats[starts + 1])
-                close = np.flatnonzero(((np.abs(b0) - np.pi / 2) * (np.abs(b1) - np.pi / 2) < 0)
-                                       | (sine > np.sqrt(1 - LOCK_PASS ** 2)))
-                strays[close] |= self._strays_along(order, quats[starts[close]],
-                                                    quats[starts[close] + 1],
-                                                    moving[starts[close]], nearest[close])
-            inside[interval[entry[starts]][strays]] = False
+            native.slerps_inside(_slerp_check(order), angles[order], coupled[order], pairs,
+                                 counts, eased, lo, hi, near_lock, inside)
         return inside
 
-    def _strays_along(self, order: str, q0: np.ndarray, q1: np.ndarray, joint: np.ndarray,
-                      nearest: np.ndarray) -> np.ndarray:
-        """Whether the slerp from q0 to q1 (N, 4; joints ``joint`` of Euler ``order``) leaves
-        the joint's box by more than ``INSIDE_RADIANS`` at any of its ``LOCK_SAMPLES``-ths or
-        within ``NEAREST_SPREAD`` of ``nearest`` (N,: the fraction where it comes nearest the
-        lock), by how far the limits would turn it (:func:`clamp_distance`; a point whose
-        triple is within the tolerance of its box is that near it, as the angles' excess
-        bounds the turn, so only the others are measured)."""
-        lo, hi = self._boxes[order]
-        share = np.concatenate([
-            np.broadcast_to(np.arange(1, LOCK_SAMPLES)[:, None] / LOCK_SAMPLES,
-                            (LOCK_SAMPLES - 1, len(q0))),
-            np.clip(nearest[None] + NEAREST_SPREAD[:, None], 0.0, 1.0)])
-        shape = (len(share), len(q0), 4)
-        points = slerp(np.broadcast_to(q0, shape), np.broadcast_to(q1, shape),
-                       share[..., None]).reshape(-1, 4)
-        box = np.tile(joint, len(share))
-        far = outside_box(points, order, lo[box], hi[box], INSIDE_RADIANS)
-        out = np.flatnonzero(far)
-        far[out] = clamp_distance(points[out], order, lo[box[out]], hi[box[out]]) > INSIDE_RADIANS
-        return far.reshape(len(share), -1).any(axis=0)
 
-
-def _lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray]:
-    """The largest |sin| of the middle angle of Euler ``order`` along the slerp from q0 to q1
-    (N, 4 each), and the fraction of the way where it is, exactly: the sine is an entry of
-    the rotation matrix, a quadratic form in the quaternion, so along the arc q0 cos t +
-    u sin t it is a + r cos(2 t - phi), whose extremes are found in closed form (1 where the
-    slerp passes the lock)."""
-    form = _sine_form(order)
-    q1 = np.where(np.sum(q0 * q1, axis=-1, keepdims=True) < 0, -q1, q1)
-    cos = np.clip(np.sum(q0 * q1, axis=-1), -1.0, 1.0)
-    angle = np.arccos(cos)
-    along = q1 - cos[:, None] * q0
-    norm = np.linalg.norm(along, axis=-1, keepdims=True)
-    u = np.where(norm > 1e-12, along / np.maximum(norm, 1e-12), 0.0)
-    formed_q0, formed_u = q0 @ form, u @ form
-    a, b, c = (np.sum(q0 * formed_q0, axis=-1), np.sum(u * formed_q0, axis=-1),
-               np.sum(u * formed_u, axis=-1))
-    mean, r, phi = (a + c) / 2, np.hypot((a - c) / 2, b), np.arctan2(b, (a - c) / 2)
-    # 2t runs over [0, 2 angle]: its ends and the extremes phi + k pi inside
-    ends = np.stack([np.zeros_like(angle), 2 * angle], axis=-1)
-    turns = np.clip(phi[:, None] + np.pi * np.arange(-2, 3), 0.0, 2 * angle[:, None])
-    twice = np.concatenate([ends, turns], axis=-1)
-    sine = np.abs(mean[:, None] + r[:, None] * np.cos(twice - phi[:, None]))
-    best = np.argmax(sine, axis=-1)
-    rows = np.arange(len(q0))
-    return sine[rows, best], np.where(angle > 0, twice[rows, best] / np.maximum(
-        2 * angle, 1e-300), 0.0)
+@functools.cache
+def _slerp_check(order: str) -> native.SlerpCheck:
+    """What the C check of the steps takes for the joints of Euler ``order``."""
+    *axes, sign, gimbal = kernel_order(order)
+    return native.SlerpCheck(
+        axes=tuple(axes), sign=sign, gimbal=gimbal, near_gimbal=LIMIT_THRESHOLDS[1],
+        lock_clamp=LIMIT_THRESHOLDS[2], slerp_product=SLERP_PRODUCT, tolerance=INSIDE_RADIANS,
+        lock_pass_sine=np.sqrt(1 - LOCK_PASS ** 2),
+        form=tuple(tuple(row) for row in _sine_form(order)), lock_samples=LOCK_SAMPLES,
+        spread=tuple(NEAREST_SPREAD), spread_count=len(NEAREST_SPREAD))
 
 
 @functools.cache
