@@ -174,6 +174,17 @@ def test_scoring_for_the_lowest_only_keeps_each_rows_lowest(side):
     for key in arm:
         assert np.array_equal(kept[key][picked], arm[key][picked]), key
     assert np.isnan(kept["limited_wr"][unfinished.ravel()]).all()
+    assert not np.isnan(kept["psi"][~unfinished.ravel()]).any()
+    # with a score to come below (as the second round has, per row): the rows whose lowest is
+    # below it keep it; no candidate of the others finishes below theirs
+    lowest_full = full.min(axis=0)
+    below = np.where(rows % 2, lowest_full * 0.5, lowest_full * 1.5)
+    under, _ = _scored(g, rows, candidates, lowest_only=True, below=below)
+    keep = rows % 2 == 0
+    assert np.array_equal(under.argmin(axis=0)[keep], best[keep])
+    assert np.array_equal(under.min(axis=0)[keep], lowest_full[keep])
+    assert (under[:, ~keep] >= below[~keep]).all()
+    assert np.isinf(under).mean() > unfinished.mean()
     paired_rows, paired = np.repeat(rows[:50], 6), np.tile(candidates[::17][:6], 50)
     full, _ = _scored(g, paired_rows, paired, paired=True)
     lowest, _ = _scored(g, paired_rows, paired, paired=True, lowest_only=True)

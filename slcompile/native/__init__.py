@@ -96,7 +96,7 @@ def _load() -> ctypes.CDLL:
                                        _I64, _F64, _F64, _F64, _F64, _F64, ctypes.c_void_p,
                                        _F64, ctypes.c_int64, _F64, ctypes.c_int, _F64, _F64,
                                        _F64, _F64, _F64, _F64, _F64, _F64, _F64, _U8,
-                                       ctypes.c_void_p]
+                                       ctypes.c_void_p, ctypes.c_void_p]
     library.arm_candidates.restype = None
     library.arm_geometry_rows.argtypes = [ctypes.POINTER(ArmConstants), ctypes.c_int64, _I64,
                                           _F64, _U8, _F64, ctypes.c_int64, ctypes.c_int64,
@@ -224,16 +224,19 @@ def chain_pose_rows(parents: np.ndarray, offsets: np.ndarray, rotated: np.ndarra
 
 def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.ndarray,
                    geometry: tuple[np.ndarray, ...], near: np.ndarray | None,
-                   swivels: np.ndarray, twists: np.ndarray, score: bool, lowest_only: bool = False
-                   ) -> dict[str, np.ndarray]:
+                   swivels: np.ndarray, twists: np.ndarray, score: bool, lowest_only: bool = False,
+                   below: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """``arms.c``'s ``arm_candidates``: for each pair (``rows[n]``, ``candidates[n]``) the arm
     (``psi``, ``theta``, ``q_sh``, ``q_wr``) and, with ``score``, its shoulder and wrist through
     the limits (``limited_sh``, ``limited_wr``) and its ``score``.  ``geometry`` is the batch's
     per-row distance (R,), target direction, elbow side and the side across it (R, 3 each) and
     hand in the clavicle's frame (R, 3, 3); ``near`` (R,) the pronations to stay near, or None.
-    With ``lowest_only``, a pair that cannot score below one of its row's before it is left
-    unfinished (score +infinity, ``limited_wr`` NaN): each row's lowest pair and score stay
-    what they are.  See :func:`slcompile.solve.arms._arms`."""
+    With ``lowest_only``, a pair that cannot score below one of its row's worked out before it
+    (the pairs are worked out the smallest swivels first), nor below ``below[row]`` (R,; a
+    score the caller has already), is left unfinished (score +infinity, ``limited_wr`` NaN,
+    and its whole arm NaN where its swivel's cost alone is too high): each row's lowest pair
+    and score (of those below ``below``) stay what they are.  See
+    :func:`slcompile.solve.arms._arms`."""
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     candidates = np.ascontiguousarray(candidates, dtype=np.int64)
     distance, t_hat, q_side, across, to_hand = (np.ascontiguousarray(a, dtype=np.float64)
@@ -252,7 +255,13 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
     # scratch: each row's flexion at no pronation, worked out by its first candidate
     first_bend, first_p = np.empty((len(distance), 5)), np.empty((len(distance), 3))
     first_done = np.zeros(len(distance), np.uint8)
-    row_best = np.full(len(distance), np.inf) if score and lowest_only else None
+    row_best, order = None, None
+    if score and lowest_only:
+        row_best = (np.full(len(distance), np.inf) if below is None
+                    else np.array(below, dtype=np.float64))
+        if row_best.shape != distance.shape:
+            raise ValueError(f"arm_candidates: below {row_best.shape}, {len(distance)} rows")
+        order = np.argsort(np.abs(swivels[candidates % len(swivels)]), kind="stable")
     _LIBRARY.arm_candidates(
         ctypes.byref(constants), count, _at(rows), _at(candidates), _at(distance), _at(t_hat),
         _at(q_side), _at(across), _at(to_hand), None if near_array is None else _at(near_array),
@@ -260,7 +269,7 @@ def arm_candidates(constants: ArmConstants, rows: np.ndarray, candidates: np.nda
         *(_at(a) for a in (out["psi"], out["theta"], out["q_sh"], out["q_wr"])),
         *(_at(scored.get(key, spare)) for key in ("limited_sh", "limited_wr", "score")),
         _at(first_bend), _at(first_p), _at(first_done),
-        None if row_best is None else _at(row_best))
+        None if row_best is None else _at(row_best), None if order is None else _at(order))
     return {**out, **scored}
 
 

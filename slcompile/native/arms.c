@@ -172,11 +172,15 @@ static double axes_error(const ArmConstants *k, const double wanted[3][3], const
  * (rows, 3) are scratch, with first_done (rows) zero on entry: a row's flexion at no
  * pronation, the same for all its candidates, is worked out once.
  *
- * With row_best (rows, +infinity on entry; NULL for none), a pair whose score cannot come
- * below the lowest of its row's pairs before it is not finished: its swivel's and shoulder
- * clamp's costs alone (which rounding keeps at or below the whole score, the wrist's error
- * being >= 0) are above that lowest, so its score is set to +infinity and its wrist through
- * the limits to NaN.  Which pair of a row scores lowest, and that score, are unchanged. */
+ * With row_best (rows; NULL for none), a pair whose score cannot come below row_best[row] (on
+ * entry: +infinity, or a score the caller already has for the row) nor below the lowest of its
+ * row's pairs worked out before it is not finished: its swivel's cost alone, or its swivel's
+ * and shoulder clamp's costs (which rounding keeps at or below the whole score, the wrist's
+ * error being >= 0), are above that lowest.  Its score is set to +infinity, its wrist through
+ * the limits to NaN, and where the swivel alone tells, its whole arm to NaN.  Which pair of a
+ * row scores lowest below its row_best on entry, and that score, are unchanged; so they are
+ * by the order the pairs are worked out in: order (pairs; NULL for in turn) lists them, the
+ * cheapest swivels first, so that the lowest is found early. */
 void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                     const int64_t *candidates, const double *distance, const double *t_hat,
                     const double *q_side, const double *across, const double *to_hand,
@@ -184,15 +188,24 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                     const double *twists, int score, double *psi_out, double *theta_out,
                     double *q_sh, double *q_wr, double *limited_sh, double *limited_wr,
                     double *score_out, double *first_bend, double *first_p,
-                    uint8_t *first_done, double *row_best) {
+                    uint8_t *first_done, double *row_best, const int64_t *order) {
     double cos_swivel[swivel_count], sin_swivel[swivel_count];  /* the elbow's turn */
     for (int64_t c = 0; c < swivel_count; c++) {
         cos_swivel[c] = cos(k->sense * swivels[c]);
         sin_swivel[c] = sin(k->sense * swivels[c]);
     }
-    for (int64_t n = 0; n < pairs; n++) {
+    for (int64_t m = 0; m < pairs; m++) {
+        int64_t n = order ? order[m] : m;
         int64_t row = rows[n], c = candidates[n];
         double turn = swivels[c % swivel_count], branch = twists[c / swivel_count];
+        if (row_best && k->swivel_cost * fabs(turn) > row_best[row]) {
+            psi_out[n] = theta_out[n] = NAN;
+            for (int i = 0; i < 4; i++)
+                q_sh[4 * n + i] = q_wr[4 * n + i] = limited_sh[4 * n + i] = limited_wr[4 * n + i]
+                    = NAN;
+            score_out[n] = INFINITY;
+            continue;
+        }
         double cos_angle = cos_swivel[c % swivel_count], sin_angle = sin_swivel[c % swivel_count];
         const double *t = t_hat + 3 * row, *qs = q_side + 3 * row, *sq = across + 3 * row;
         double elbow[3], middle[3], frame[3][3], hand[3][3], hand_z[3];

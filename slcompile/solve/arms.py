@@ -367,8 +367,11 @@ def _improve(chosen: dict[str, np.ndarray], lowest: np.ndarray, which: np.ndarra
     """Try ``candidates[j]`` (one row of candidates per entry ``which[j]`` of the free rows)
     and keep, in ``chosen`` and ``lowest``, those that score lower."""
     count = candidates.shape[1]
+    # a candidate kept must score below the row's lowest: one that cannot is not finished
+    below = np.full(len(geometry.rows[0]), np.inf)
+    below[free_rows[which]] = lowest[which]
     score, arm = _scored(geometry, np.tile(free_rows[which], count), candidates.T.ravel(),
-                         paired=True, lowest_only=True)
+                         paired=True, lowest_only=True, below=below)
     score = score.reshape(count, len(which))
     better = np.argmin(score, axis=0)
     picked = better * len(which) + np.arange(len(which))
@@ -421,7 +424,8 @@ def _arms(g: _Geometry, rows: np.ndarray, candidate: np.ndarray) -> dict[str, np
 
 
 def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool = False,
-            lowest_only: bool = False) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+            lowest_only: bool = False, below: np.ndarray | None = None
+            ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Every candidate of ``candidates`` for every row of ``rows`` (candidate-major; or, when
     ``paired``, candidate i for row i only): the score (len(candidates), len(rows); flat
     when paired) and the arms, with their shoulder and wrist through the limits
@@ -431,11 +435,13 @@ def _scored(g: _Geometry, rows: np.ndarray, candidates: np.ndarray, paired: bool
     ``READ_LIMIT``) + ``SHOULDER_CLAMP_COST`` x the shoulder's clamp (radians) +
     ``SWIVEL_COST`` x the swivel's offset (in C: ``slcompile/native/arms.c``).  With
     ``lowest_only`` (for a caller that takes each row's lowest alone), a candidate whose
-    swivel and shoulder clamp already cost more than one of its row's before it is not
-    finished: its score is +infinity (and its wrist's limited rotation NaN)."""
+    swivel and shoulder clamp already cost more than one of its row's, or than ``below`` (a
+    score per row of the geometry that the caller has), is not finished: its score is
+    +infinity (its wrist's limited rotation NaN; its whole arm NaN where the swivel alone
+    costs too much)."""
     every = candidates if paired else np.repeat(candidates, len(rows))
     arm = native.arm_candidates(g.constants, rows if paired else np.tile(rows, len(candidates)),
                                 every, g.rows, g.near, SWIVELS_ARRAY, TWISTS_ARRAY, score=True,
-                                lowest_only=lowest_only)
+                                lowest_only=lowest_only, below=below)
     score = arm.pop("score")
     return (score if paired else score.reshape(len(candidates), len(rows))), arm
