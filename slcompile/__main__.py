@@ -1,5 +1,5 @@
 """``python -m slcompile``: the command line."""
 
-from slcompile.cli import main
+from slcompile.cli import run
 
-main()
+run()

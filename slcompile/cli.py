@@ -24,7 +24,7 @@ from slcompile.ir.sign import Document
 from slcompile.syntax import FORMATS, parse
 from slcompile.syntax.fsw import compose_text
 from slcompile.analyse.words import describe
-from slcompile.pipeline import check
+from slcompile.pipeline import check, collect_less
 from slcompile.syntax.swu import swu_from_fsw
 from slcompile.serialize import entry_dict, reading_dict
 from slcompile.sources import DEFAULT_MAX_BYTES, read_source
@@ -64,6 +64,13 @@ def main() -> None:
 
     Inputs are FSW or SWU text, or SPML, SWML-S, SBML, SWML and KSW XML; `-` reads stdin.
     """
+
+
+def run() -> None:
+    """The ``slcompile`` command (and ``python -m slcompile``): :func:`main` in a process of its
+    own, which therefore collects less (:func:`slcompile.pipeline.collect_less`)."""
+    collect_less()
+    main()
 
 
 def _documents(inputs: Iterable[str], fmt: str | None, max_bytes: int) -> Iterator[tuple[Document, str | None]]:

@@ -233,18 +233,25 @@ whether it has settled (:func:`settled_worker`)."""
 
 
 YOUNG_OBJECTS = 10_000
-"""The worker processes' collector threshold for new objects (Python's default is 700): a part
-or a batch task makes millions, most freed by reference counting before a pass would look at
-them (with what a worker keeps frozen, :func:`settled_worker`, a batch worker's collector took
-0.06 s of the dev dictionary instead of 0.19 s)."""
+"""The collector threshold for new objects of the processes slcompile runs (Python's default is
+700): a part or a batch task makes millions, most freed by reference counting before a pass
+would look at them (with what a worker keeps frozen, :func:`settled_worker`, a batch worker's
+collector took 0.06 s of the dev dictionary instead of 0.19 s; ``slcompile batch --jobs 1``
+took 6% less CPU)."""
+
+
+def collect_less() -> None:
+    """This process's collector starts a pass after ``YOUNG_OBJECTS`` new objects: for the
+    processes slcompile owns (its command line's, its workers), never a library caller's."""
+    gc.set_threshold(YOUNG_OBJECTS, *gc.get_threshold()[1:])
 
 
 def start_worker_process() -> None:
     """What each worker process slcompile forks does first: its heap keeps its top
-    (:func:`slcompile.native.heap.keep_heap_top`) and its collector starts a pass after
-    ``YOUNG_OBJECTS`` new objects (the caller's own process is left as it is)."""
+    (:func:`slcompile.native.heap.keep_heap_top`) and it collects less
+    (:func:`collect_less`; the caller's own process is left as it is)."""
     keep_heap_top()
-    gc.set_threshold(YOUNG_OBJECTS, *gc.get_threshold()[1:])
+    collect_less()
 
 
 def settled_worker() -> None:

@@ -168,3 +168,19 @@ def test_avatar_show(run):
     assert len(info["joints"]) == 159 and len(info["mesh"]["morph_targets"]) == 52
     assert [row["level"] for row in info["subdivision"]] == [0, 1, 2]
     assert run("avatar", "show", "nobody").exit_code == 2
+
+
+def test_the_command_runs_in_a_process_that_collects_less(monkeypatch):
+    import gc
+
+    import slcompile.cli as cli
+    from slcompile.pipeline import YOUNG_OBJECTS
+
+    seen = []
+    monkeypatch.setattr(cli, "main", lambda: seen.append(gc.get_threshold()[0]))
+    before = gc.get_threshold()
+    try:
+        cli.run()
+    finally:
+        gc.set_threshold(*before)
+    assert seen == [YOUNG_OBJECTS] != [before[0]]
