@@ -446,6 +446,26 @@ def test_joint_keys_refuse_what_the_contract_forbids(changes, message):
         JointKeys(**fields)
 
 
+def test_joint_keys_split_into_groups_are_those_made_one_by_one():
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=(3, 5, 4))
+    values /= np.linalg.norm(values, axis=-1, keepdims=True)
+    joints, times = ("r_elbow", "r_wrist", "l_elbow"), np.array([0.0, 0.2, 0.5, 0.7, 1.0])
+    keys = JointKeys(joints, times, values)
+    masks = [np.array([1, 0, 1, 0, 1], bool), np.ones(5, bool)]
+    groups = keys.split([[0, 2], [1]], masks)
+    for group, rows, mask in zip(groups, [[0, 2], [1]], masks):
+        alone = JointKeys(tuple(joints[r] for r in rows), times[mask], values[rows][:, mask])
+        assert group.joints == alone.joints and group.path == alone.path
+        assert np.array_equal(group.times_s, alone.times_s)
+        assert np.array_equal(group.values, alone.values)
+        assert not group.values.flags.writeable and not group.times_s.flags.writeable
+    with pytest.raises(ClipError, match="from the first"):
+        keys.split([[0]], [np.array([0, 1, 1, 1, 1], bool)])
+    with pytest.raises(ClipError, match="two groups"):
+        keys.split([[0, 1], [1, 2]], masks)
+
+
 @pytest.mark.parametrize("extras, message", [
     ({"segments": [], "clamped": 0}, "lack \\['source'\\]"),
     ({"source": "M1", "segments": [], "clamped": -1}, "'clamped' must be a count"),

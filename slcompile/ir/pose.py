@@ -21,7 +21,7 @@ Depends on no stage: joint names are checked against a skeleton by the emitter.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
@@ -182,6 +182,30 @@ class JointKeys:
         object.__setattr__(self, "times_s", times)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "interpolation", _interpolation(where, self.interpolation))
+
+    def split(self, rows: Sequence[Sequence[int]], keys: Sequence[np.ndarray]
+              ) -> list[JointKeys]:
+        """These keys as one :class:`JointKeys` per group: group g the joints ``rows[g]``
+        (indices into ``joints``, no joint in two groups) at the keys marked in ``keys[g]``
+        (a mask over ``times_s``, the first key marked).  Each group is part of keys checked
+        already, so it is not checked again (a solved sign's joints make a few groups)."""
+        out = []
+        for members, mask in zip(rows, keys):
+            mask = np.asarray(mask, bool)
+            if mask.shape != self.times_s.shape or not mask[0] or not len(members):
+                raise ClipError(f"{self.path} keys: a group needs joints and its keys from the "
+                                "first")
+            group = object.__new__(JointKeys)
+            times, values = self.times_s[mask], self.values[list(members)][:, mask]
+            times.flags.writeable = values.flags.writeable = False
+            for name, value in (("joints", tuple(self.joints[r] for r in members)),
+                                ("times_s", times), ("values", values), ("path", self.path),
+                                ("interpolation", self.interpolation)):
+                object.__setattr__(group, name, value)
+            out.append(group)
+        if len({r for members in rows for r in members}) != sum(map(len, rows)):
+            raise ClipError(f"{self.path} keys: a joint is in two groups")
+        return out
 
     def tracks(self) -> tuple[Track | TranslationTrack, ...]:
         """The same keys as one :class:`Track` (or :class:`TranslationTrack`) per joint."""

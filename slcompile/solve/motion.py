@@ -86,8 +86,9 @@ def keyed_groups(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     groups: dict[bytes, list[int]] = {}
     for row in range(len(joints)):
         groups.setdefault(keep[row].tobytes(), []).append(row)
-    return [JointKeys(tuple(joints[r] for r in rows), times[keep[rows[0]]],
-                      rotations[rows][:, keep[rows[0]]]) for rows in groups.values()]
+    # checked once as a whole, then split (the groups are parts of it)
+    return JointKeys(joints, times, rotations).split(
+        list(groups.values()), [keep[rows[0]] for rows in groups.values()])
 
 
 def solve_plans(plans: Sequence[Plan], body: BodyModel,
