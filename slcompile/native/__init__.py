@@ -66,6 +66,15 @@ class SlerpCheck(ctypes.Structure):
                 ("spread", _D * 16), ("spread_count", ctypes.c_int64)]
 
 
+class Torso(ctypes.Structure):
+    """The torso as :func:`torso_check` takes it (``torso.c``'s Torso): its heights, the centre
+    of its ellipse, its semi-axes and their squares, and those grown by the clearance's margin
+    and their squares (each worked out as the numpy form does)."""
+
+    _fields_ = [(name, _D) for name in ("low", "high", "cx", "cz", "ax", "az", "ax2", "az2",
+                                        "exit_a", "exit_b", "exit_a2", "exit_b2")]
+
+
 def _load() -> ctypes.CDLL:
     path = _FOLDER / library_name(_FOLDER)
     if not path.exists():
@@ -116,6 +125,10 @@ def _load() -> ctypes.CDLL:
     library.lock_sine_rows.argtypes = [ctypes.POINTER(SlerpCheck), _F64, _F64, ctypes.c_int64,
                                        _F64, _F64]
     library.lock_sine_rows.restype = None
+    library.torso_check.argtypes = [ctypes.POINTER(Torso), _F64, _F64, _F64, ctypes.c_int64,
+                                    ctypes.c_int64, ctypes.c_int, ctypes.c_double,
+                                    ctypes.c_double, _F64, _F64, _U8]
+    library.torso_check.restype = None
     return library
 
 
@@ -371,3 +384,28 @@ def lock_sine_rows(check: SlerpCheck, q0: np.ndarray, q1: np.ndarray
     _LIBRARY.lock_sine_rows(ctypes.byref(check), _at(q0), _at(q1), len(q0), _at(sine),
                             _at(nearest))
     return sine, nearest
+
+
+def torso_check(torso: Torso, wrist: np.ndarray, local: np.ndarray, hand: np.ndarray,
+                pushes: bool, within: tuple[float, float] | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``torso.c``'s ``torso_check``: hands of points ``local`` (N, P, 3) in their wrists'
+    frames, placed by ``wrist`` (N, 3) and ``hand`` (N, 3, 3).  With ``pushes``, how far (N,)
+    each must move and which way (N, 3) to clear the torso; with ``within`` (semi-axes), which
+    have a point inside that ellipse at the torso's heights (else empty arrays).  See
+    :meth:`slcompile.solve.clearance.TorsoClearance._torso_check`."""
+    wrist, local, hand = (np.ascontiguousarray(a, dtype=np.float64) for a in (wrist, local, hand))
+    rows = len(wrist)
+    if (wrist.shape != (rows, 3) or local.ndim != 3 or local.shape[::2] != (rows, 3)
+            or hand.shape != (rows, 3, 3)):
+        raise ValueError(f"torso_check: wrist {wrist.shape}, local {local.shape}, "
+                         f"hand {hand.shape}")
+    push, normal = np.empty(rows if pushes else 0), np.empty((rows if pushes else 0, 3))
+    near = np.empty(rows if within else 0, np.uint8)
+    spare = np.empty(0)
+    width, depth = within if within else (-1.0, -1.0)
+    _LIBRARY.torso_check(ctypes.byref(torso), _at(wrist), _at(local), _at(hand), rows,
+                         local.shape[1], int(pushes), float(width), float(depth),
+                         _at(push if pushes else spare), _at(normal if pushes else spare),
+                         _at(near))
+    return push, normal, near.view(bool)

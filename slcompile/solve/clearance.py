@@ -25,7 +25,7 @@ from slcompile import native
 from slcompile.body.limits import euler_in_box, quaternion_from_euler
 from slcompile.body.skeleton import Skeleton
 from slcompile.solve.arms import ARM_JOINTS, solve_arms
-from slcompile.solve.body import TORSO_DEPTH_M, TORSO_SEMI_AXES_M, ellipse_exit
+from slcompile.solve.body import TORSO_DEPTH_M, TORSO_SEMI_AXES_M
 from slcompile.solve.interpolate import PoseInterpolator
 from slcompile.solve.quaternions import angles_between, slerp
 
@@ -111,6 +111,10 @@ class TorsoClearance:
         low, high = (self.skeleton[n].center[1] for n in ("vl5", "vt1"))
         chest = self.skeleton["vt6"].center
         object.__setattr__(self, "_torso", (low, high, chest[0], chest[2] + TORSO_DEPTH_M))
+        ax, az = TORSO_SEMI_AXES_M
+        exit_a, exit_b = ax + CLEAR_MARGIN_M, az + CLEAR_MARGIN_M
+        object.__setattr__(self, "_kernel_torso", native.Torso(
+            *self._torso, ax, az, ax ** 2, az ** 2, exit_a, exit_b, exit_a ** 2, exit_b ** 2))
 
     def _arm(self, side: str, prefix: str, names: list[str]) -> _Arm:
         skeleton = self.skeleton
@@ -205,8 +209,7 @@ class TorsoClearance:
         local = offsets[pair] + fraction[:, None, None] * (offsets[pair + 1] - offsets[pair])
         reshaped = np.any(offsets[pair] != offsets[pair + 1], axis=(1, 2))
         if reshaped.any():
-            reshaped &= self._within(wrist[:, None] + local @ np.transpose(hand, (0, 2, 1)),
-                                     RESHAPE_NEAR_M)
+            reshaped &= self._torso_check(wrist, local, hand, RESHAPE_NEAR_M, pushes=False)[2]
         reshaped = np.flatnonzero(reshaped)
         if len(reshaped):
             poses = np.zeros((len(reshaped), keys.shape[1], 4))
@@ -240,44 +243,21 @@ class TorsoClearance:
         return ((wrist[:, 1] > low - reach) & (wrist[:, 1] < high + reach)
                 & (np.abs(wrist[:, 0] - cx) < ax + reach) & (np.abs(wrist[:, 2] - cz) < az + reach))
 
-    def _within(self, points: np.ndarray, distance: float) -> np.ndarray:
-        """Which hands (N,) of points (N, P, 3) have a point within about ``distance`` of the
-        torso (inside its ellipse grown by that much, at its heights)."""
-        low, high, cx, cz = self._torso
+    def _torso_check(self, wrist: np.ndarray, local: np.ndarray, hand: np.ndarray,
+                     within: float | None = None, pushes: bool = True
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For hands of points ``local`` (N, P, 3, in the wrist's frame) at ``wrist`` (N, 3)
+        with frames ``hand`` (N, 3, 3): with ``pushes``, how far (N,) each hand must move, and
+        which way (N, 3, horizontal), for every point inside the torso to be
+        ``CLEAR_MARGIN_M`` outside it (0, and the way +z, where none is inside; the way is out
+        along the torso's normal at the point deepest inside); with ``within`` (metres), which
+        hands (N,) have a point within about that distance of the torso (inside its ellipse
+        grown by that much, at its heights).  Hand by hand in C
+        (``slcompile/native/torso.c``); the numpy form it replaced is
+        tests/reference_clearance.py."""
         ax, az = TORSO_SEMI_AXES_M
-        level = (points[..., 1] > low) & (points[..., 1] < high)
-        radius = ((points[..., 0] - cx) / (ax + distance)) ** 2 + (
-            (points[..., 2] - cz) / (az + distance)) ** 2
-        return np.any(level & (radius < 1.0), axis=1)
-
-    def _pushes(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For hand points (N, P, 3): how far (N,) the hand must move, and which way (N, 3,
-        horizontal), for every point inside the torso to be ``CLEAR_MARGIN_M`` outside it
-        (0, and the way +z, where none is inside).  The way is out along the torso's normal at
-        the point deepest inside; both are worked out only for the hands with a point inside
-        (most followed samples have none)."""
-        low, high, cx, cz = self._torso
-        ax, az = TORSO_SEMI_AXES_M
-        dx, dz = points[..., 0] - cx, points[..., 2] - cz
-        level = (points[..., 1] > low) & (points[..., 1] < high)
-        radius = np.where(level, (dx / ax) ** 2 + (dz / az) ** 2, np.inf)
-        inside = radius < 1.0
-        push, normal = np.zeros(len(points)), np.tile([0.0, 0.0, 1.0], (len(points), 1))
-        rows = np.flatnonzero(inside.any(axis=1))
-        if not len(rows):
-            return push, normal
-        dx, dz, inside = dx[rows], dz[rows], inside[rows]
-        deepest = np.argmin(radius[rows], axis=1)
-        count = np.arange(len(rows))
-        way = np.stack([dx[count, deepest] / ax ** 2, np.zeros(len(rows)),
-                        dz[count, deepest] / az ** 2], axis=-1)
-        length = np.linalg.norm(way, axis=-1, keepdims=True)
-        normal[rows] = np.where(length > 1e-9, way / np.maximum(length, 1e-12), [0.0, 0.0, 1.0])
-        # each point's way out along the normal
-        root = ellipse_exit(dx, dz, normal[rows, None, 0], normal[rows, None, 2],
-                            ax + CLEAR_MARGIN_M, az + CLEAR_MARGIN_M)
-        push[rows] = np.where(inside, np.maximum(root, 0.0), 0.0).max(axis=1)
-        return push, normal
+        return native.torso_check(self._kernel_torso, wrist, local, hand, pushes,
+                                  None if within is None else (ax + within, az + within))
 
     # --- the check --------------------------------------------------------------------------
 
@@ -310,16 +290,14 @@ class TorsoClearance:
             offsets[met] = self._hand_points(arm, keys[met])
         key_wrist, key_hand = self._wrist_frames(arm, arm_keys[met])
         key_push = np.zeros(len(keys))
-        key_push[met] = self._pushes(key_wrist[:, None] + offsets[met] @ np.transpose(
-            key_hand, (0, 2, 1)))[0]
+        key_push[met] = self._torso_check(key_wrist, offsets[met], key_hand)[0]
         clear = (key_push[pair] == 0) | (key_push[pair + 1] == 0)
         pair, fraction, wrist, hand = pair[clear], fraction[clear], wrist[clear], hand[clear]
         local = self._hand_along(arm, keys, offsets, pair, fraction, wrist, hand)
-        points = wrist[:, None] + local @ np.transpose(hand, (0, 2, 1))
-        push, normal = self._pushes(points)
+        push, normal, near = self._torso_check(wrist, local, hand, REFINE_NEAR_M)
         ends = np.maximum(key_push[pair], key_push[pair + 1])
         push = np.where(push > np.where(ends > 0, ends + DEEPER_THAN_KEY_M, 0.0), push, 0.0)
-        return pair, fraction, push, normal, wrist, hand, self._within(points, REFINE_NEAR_M)
+        return pair, fraction, push, normal, wrist, hand, near
 
     def vias(self, keys: np.ndarray, checked: np.ndarray, eased: np.ndarray,
              between: PoseInterpolator) -> list[Via]:
@@ -388,9 +366,7 @@ class TorsoClearance:
             if others:
                 posed = np.array([poses[i] for i in others])
                 wrist, hand = self._wrist_frames(arm, posed[:, arm.columns])
-                points = wrist[:, None] + self._hand_points(arm, posed) @ np.transpose(
-                    hand, (0, 2, 1))
-                push, normal = self._pushes(points)
+                push, normal, _ = self._torso_check(wrist, self._hand_points(arm, posed), hand)
                 for n in np.flatnonzero(push > 0):
                     moved.append(others[n])
                     targets.append(wrist[n] + push[n] * normal[n])
