@@ -23,6 +23,33 @@ def shared_file(path: Path) -> Path:
     return path
 
 
+def calls_while_compiling(owner: type, name: str, entries: int) -> list[tuple]:
+    """Every call of ``owner.name`` that compiling the dev dictionary's first ``entries``
+    entries makes (in this process): (instance, args, kwargs, result) each, for holding a
+    kernel to its reference on real data."""
+    from slcompile.compiler import choose_avatar
+    from slcompile.pipeline import CompileOptions, compile_documents
+    from slcompile.solve.body import BodyModel
+    from slcompile.syntax import parse
+
+    text = shared_file(DEV_DICTIONARY).read_text(encoding="utf-8")
+    document = parse(text, name=DEV_DICTIONARY.name)
+    document = document._replace(entries=document.entries[:entries])
+    calls = []
+    method = getattr(owner, name)
+
+    def recorded(self, *args, **kwargs):
+        found = method(self, *args, **kwargs)
+        calls.append((self, args, kwargs, found))
+        return found
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(owner, name, recorded)
+        compile_documents([document], BodyModel(choose_avatar("man").skeleton),
+                          CompileOptions(jobs=1))
+    return calls
+
+
 @pytest.fixture(scope="session")
 def common_signs() -> list[dict]:
     return json.loads(shared_file(COMMON_SIGNS).read_text())

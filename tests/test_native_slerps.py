@@ -11,17 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference_interpolate
-from conftest import DEV_DICTIONARY, shared_file
+from conftest import calls_while_compiling
 from slcompile import native
 from slcompile.body import load_skeleton
 from slcompile.body.limits import euler_from_quaternion
-from slcompile.compiler import choose_avatar
-from slcompile.pipeline import CompileOptions, compile_documents
 from slcompile.solve import interpolate
-from slcompile.solve.body import BodyModel
 from slcompile.solve.interpolate import PoseInterpolator, _coupling, _slerp_check
 from slcompile.solve.quaternions import slerp
-from slcompile.syntax import parse
 
 SKELETON = load_skeleton()
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
@@ -31,22 +27,7 @@ ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 def dictionary_checks():
     """Every check of its steps that compiling the dev dictionary's first 400 entries makes:
     the interpolator and the arguments, with what the C found."""
-    text = shared_file(DEV_DICTIONARY).read_text(encoding="utf-8")
-    document = parse(text, name=DEV_DICTIONARY.name)
-    document = document._replace(entries=document.entries[:400])
-    calls = []
-    checked = PoseInterpolator._slerps_inside
-
-    def recorded(self, *args, **kwargs):
-        found = checked(self, *args, **kwargs)
-        calls.append((self, args, kwargs, found.copy()))
-        return found
-
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(PoseInterpolator, "_slerps_inside", recorded)
-        compile_documents([document], BodyModel(choose_avatar("man").skeleton),
-                          CompileOptions(jobs=1))
-    return calls
+    return calls_while_compiling(PoseInterpolator, "_slerps_inside", 400)
 
 
 def test_the_c_check_finds_what_the_reference_found_over_the_dictionary(dictionary_checks):

@@ -9,14 +9,10 @@ import numpy as np
 import pytest
 
 import reference_clearance
-from conftest import DEV_DICTIONARY, shared_file
+from conftest import calls_while_compiling
 from slcompile.body import load_skeleton
 from slcompile.body.limits import matrix_from_quaternion
-from slcompile.compiler import choose_avatar
-from slcompile.pipeline import CompileOptions, compile_documents
-from slcompile.solve.body import BodyModel
 from slcompile.solve.clearance import REFINE_NEAR_M, RESHAPE_NEAR_M, TorsoClearance
-from slcompile.syntax import parse
 
 SKELETON = load_skeleton()
 
@@ -37,26 +33,12 @@ def _same(clearance, wrist, local, hand, within=None, pushes=True):
 def dictionary_checks():
     """Every check against the torso that compiling the dev dictionary's first 400 entries
     makes: the clearance and the arguments."""
-    text = shared_file(DEV_DICTIONARY).read_text(encoding="utf-8")
-    document = parse(text, name=DEV_DICTIONARY.name)
-    document = document._replace(entries=document.entries[:400])
-    calls = []
-    checked = TorsoClearance._torso_check
-
-    def recorded(self, *args, **kwargs):
-        calls.append((self, args, kwargs))
-        return checked(self, *args, **kwargs)
-
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(TorsoClearance, "_torso_check", recorded)
-        compile_documents([document], BodyModel(choose_avatar("man").skeleton),
-                          CompileOptions(jobs=1))
-    return calls
+    return calls_while_compiling(TorsoClearance, "_torso_check", 400)
 
 
 def test_the_c_check_is_the_reference_over_the_dictionary(dictionary_checks):
     hands = pushed = near = 0
-    for clearance, args, kwargs in dictionary_checks:
+    for clearance, args, kwargs, _ in dictionary_checks:
         push, within = _same(clearance, *args, **kwargs)
         hands += len(args[0])
         pushed += int((push > 0).sum()) if len(push) else 0
