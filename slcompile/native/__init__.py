@@ -396,8 +396,8 @@ def torso_check(torso: Torso, wrist: np.ndarray, local: np.ndarray, hand: np.nda
     :meth:`slcompile.solve.clearance.TorsoClearance._torso_check`."""
     wrist, local, hand = (np.ascontiguousarray(a, dtype=np.float64) for a in (wrist, local, hand))
     rows = len(wrist)
-    if (wrist.shape != (rows, 3) or local.ndim != 3 or local.shape[::2] != (rows, 3)
-            or hand.shape != (rows, 3, 3)):
+    if (wrist.shape != (rows, 3) or local.ndim != 3 or local.shape[0] != rows
+            or local.shape[2] != 3 or hand.shape != (rows, 3, 3)):
         raise ValueError(f"torso_check: wrist {wrist.shape}, local {local.shape}, "
                          f"hand {hand.shape}")
     push, normal = np.empty(rows if pushes else 0), np.empty((rows if pushes else 0, 3))

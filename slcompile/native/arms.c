@@ -28,8 +28,6 @@ typedef struct {  /* what every pair of a batch shares (one arm of one skeleton)
     JointBox shoulder, wrist;
 } ArmConstants;
 
-static double clip(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
-
 static double max0(double x) { return x > 0 ? x : 0.0; }
 
 static double dot3(const double *a, const double *b) {
@@ -277,16 +275,6 @@ void arm_candidates(const ArmConstants *k, int64_t pairs, const int64_t *rows,
                        + k->shoulder_clamp_cost * shoulder_clamp + k->swivel_cost * fabs(turn);
         if (row_best && score_out[n] < row_best[row]) row_best[row] = score_out[n];
     }
-}
-
-static double np_minimum(double a, double b) {  /* np.minimum: NaN wins */
-    if (isnan(a) || isnan(b)) return NAN;
-    return a <= b ? a : b;
-}
-
-static double np_maximum(double a, double b) {  /* np.maximum: NaN wins */
-    if (isnan(a) || isnan(b)) return NAN;
-    return a >= b ? a : b;
 }
 
 static double norm3(const double *a) { return sqrt(dot3(a, a)); }

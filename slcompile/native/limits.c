@@ -30,11 +30,6 @@ double sl_np_mod(double a, double b) {  /* numpy's float remainder: the sign of 
     return mod;
 }
 
-static double np_min(double a, double b) {  /* np.minimum: NaN wins */
-    if (isnan(a) || isnan(b)) return NAN;
-    return a <= b ? a : b;
-}
-
 double sl_wrap(double x) { return PI - sl_np_mod(PI - x, TWO_PI); }  /* into (-pi, pi] */
 
 static double round_circle(double x) {
@@ -47,7 +42,7 @@ static double box_excess(const double *angles, const double *lo, const double *h
     for (int n = 0; n < 3; n++) {
         double a = angles[n];
         int inside = (a >= lo[n]) && (a <= hi[n]);
-        double e = inside ? 0.0 : np_min(round_circle(lo[n] - a), round_circle(a - hi[n]));
+        double e = inside ? 0.0 : np_minimum(round_circle(lo[n] - a), round_circle(a - hi[n]));
         total = n ? total + e : e;
     }
     return total;
@@ -216,12 +211,12 @@ void clamp_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
         if (cos_b >= near_gimbal && excess_first <= tolerance) continue;
         other_euler(first, second);
         double excess_second = box_excess(second, lo, hi);
-        double excess = np_min(excess_first, excess_second);
+        double excess = np_minimum(excess_first, excess_second);
         if (cos_b < near_gimbal) {
             double split[3], split_other[3], at_lock_q[4];
             best_gimbal_split(first, lo, hi, o, split);
             other_euler(split, split_other);
-            double split_excess = np_min(box_excess(split, lo, hi),
+            double split_excess = np_minimum(box_excess(split, lo, hi),
                                          box_excess(split_other, lo, hi));
             quaternion(split, o, at_lock_q);
             double at_lock = angle_between(unit, at_lock_q);

@@ -13,16 +13,6 @@
 
 #include "kernels.h"
 
-void quaternion_rows(const double *angles, int64_t rows, int axis_i, int axis_j, int axis_k,
-                     double sign, double gimbal, double *out);
-void outside_box_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int axis_k,
-                      double sign, double gimbal, const double *lo, const double *hi,
-                      double tolerance, uint8_t *out);
-void halfway_outside_rows(const double *first, const double *last, int64_t rows, int axis_i,
-                          int axis_j, int axis_k, double sign, double gimbal,
-                          const double *lo, const double *hi, double tolerance,
-                          uint8_t *out);
-
 typedef struct {  /* what every interval of one call shares (one order group) */
     int axes[3];
     double sign, gimbal, near_gimbal, lock_clamp;  /* the order's and the limits' thresholds */
@@ -34,8 +24,6 @@ typedef struct {  /* what every interval of one call shares (one order group) */
     double spread[16];     /* and at these around where it comes nearest the lock */
     int64_t spread_count;
 } SlerpCheck;
-
-static double clip(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 static double dot4(const double *a, const double *b) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
@@ -67,14 +55,13 @@ static void slerp(const double *q0, const double *q1, double f, double *out) {
 static double lock_sine_along(const SlerpCheck *k, const double *q0, const double *q1,
                               double *nearest) {
     double other[4], along[4], u[4], formed_q0[4], formed_u[4];
-    double flip = dot4(q0, q1) < 0;
+    int flip = dot4(q0, q1) < 0;
     for (int n = 0; n < 4; n++) other[n] = flip ? -q1[n] : q1[n];
     double cos_angle = clip(dot4(q0, other), -1.0, 1.0);
     double angle = acos(cos_angle);
     for (int n = 0; n < 4; n++) along[n] = other[n] - cos_angle * q0[n];
     double norm = sqrt(dot4(along, along));
-    for (int n = 0; n < 4; n++) u[n] = norm > 1e-12 ? along[n] / (norm > 1e-12 ? norm : 1e-12)
-                                                    : 0.0;
+    for (int n = 0; n < 4; n++) u[n] = norm > 1e-12 ? along[n] / norm : 0.0;
     for (int j = 0; j < 4; j++) {
         const double (*f)[4] = k->form;
         formed_q0[j] = fma(q0[3], f[3][j], fma(q0[2], f[2][j], fma(q0[1], f[1][j],

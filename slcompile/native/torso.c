@@ -11,16 +11,13 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "kernels.h"
+
 typedef struct {
     double low, high, cx, cz;  /* the torso's heights and the centre of its ellipse */
     double ax, az, ax2, az2;   /* its semi-axes and their squares */
     double exit_a, exit_b, exit_a2, exit_b2;  /* grown by the margin, and their squares */
 } Torso;
-
-static double np_maximum(double a, double b) {  /* np.maximum: NaN wins */
-    if (isnan(a) || isnan(b)) return NAN;
-    return a >= b ? a : b;
-}
 
 /* solve.body.ellipse_exit of one point */
 static double ellipse_exit(double dx, double dz, double nx, double nz, double a, double b,

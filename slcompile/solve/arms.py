@@ -234,10 +234,7 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
     fixed_arm = _arms(geometry, fixed_rows,
                       np.asarray(swivel)[fixed_rows].astype(int) if len(fixed_rows) else
                       np.zeros(0, int))
-    # most calls re-solve fixed rows only: then no search is set up at all
-    chosen = _chosen(geometry, free_rows) if len(free_rows) else {
-        "psi": np.empty(0), "theta": np.empty(0), "candidate": np.empty(0, int),
-        **{key: np.empty((0, 4)) for key in ("q_sh", "q_wr", "limited_sh", "limited_wr")}}
+    chosen = _chosen(geometry, free_rows)
     psi, theta = np.empty(rows), np.empty(rows)
     psi[free_rows], theta[free_rows] = chosen["psi"], chosen["theta"]
     psi[fixed_rows], theta[fixed_rows] = fixed_arm["psi"], fixed_arm["theta"]
@@ -278,7 +275,12 @@ def _solve_arms(skeleton: Skeleton, side: str, targets: np.ndarray, hands: np.nd
 def _chosen(geometry: _Geometry, free_rows: np.ndarray) -> dict[str, np.ndarray]:
     """The free rows' candidates: every coarse swivel with the two twist branches that carry
     all of the hand's twist, then, for a row still far from what is asked, the other branches
-    and the swivels around its best (as :func:`_solve_arms` describes)."""
+    and the swivels around its best (as :func:`_solve_arms` describes).  Most calls re-solve
+    fixed rows only: then no search is set up at all."""
+    if not len(free_rows):
+        return {"psi": np.empty(0), "theta": np.empty(0), "candidate": np.empty(0, int),
+                **{key: np.empty((0, 4)) for key in ("q_sh", "q_wr", "limited_sh",
+                                                      "limited_wr")}}
     coarse = np.arange(0, len(SWIVELS), COARSE)
     first = np.concatenate([coarse, len(SWIVELS) + coarse])
     score, arm = _scored(geometry, free_rows, first, lowest_only=True)
