@@ -1,8 +1,10 @@
-"""The densifier's check of its steps as it was written in numpy before it moved to C
-(``slcompile/native/slerps.c``): the reference that tests/test_native_slerps.py holds the C
-kernel to.  ``slerps_inside``, ``strays_along`` and ``lock_sine_along`` are the former
-``slcompile.solve.interpolate.PoseInterpolator._slerps_inside``, ``_strays_along`` and
-``_lock_sine_along``, unchanged but for taking the interpolator as their first argument."""
+"""The densifier's check of its steps and its inserted keys as they were written in numpy
+before they moved to C (``slcompile/native/slerps.c``, ``densify.c``): the references that
+tests/test_native_slerps.py and test_native_densify.py hold the C kernels to.
+``slerps_inside``, ``strays_along``, ``lock_sine_along`` and ``densify`` are the former
+``slcompile.solve.interpolate.PoseInterpolator._slerps_inside``, ``_strays_along``,
+``_lock_sine_along`` and ``densify``, unchanged but for taking the interpolator as their first
+argument."""
 
 from __future__ import annotations
 
@@ -10,9 +12,10 @@ import numpy as np
 
 from slcompile.body.limits import (clamp_distance, halfway_outside, outside_box,
                                    quaternion_from_euler)
-from slcompile.solve.interpolate import (INSIDE_RADIANS, LOCK_PASS, LOCK_SAMPLES, NEAREST_SPREAD,
-                                         SLERP_PRODUCT, _sine_form)
-from slcompile.solve.quaternions import slerp
+from slcompile.solve.interpolate import (EASE_PEAK, FEWER_STEPS, INSIDE_RADIANS, LOCK_PASS,
+                                         LOCK_SAMPLES, NEAREST_SPREAD, SLERP_PRODUCT, _coupling,
+                                         _sine_form)
+from slcompile.solve.quaternions import any_of_four, slerp
 from slcompile.solve.timing import minimum_jerk
 
 
@@ -114,3 +117,81 @@ def lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
     rows = np.arange(len(q0))
     return sine[rows, best], np.where(angle > 0, twice[rows, best] / np.maximum(
         2 * angle, 1e-300), 0.0)
+
+
+def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None = None,
+            least: int = 1, cut: np.ndarray | None = None
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The former ``PoseInterpolator.densify``: its inserted keys made in numpy."""
+    if len(keys) < 2 or not len(self.joints):
+        return keys, times, np.arange(len(keys))
+    eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
+    needed = np.where(eased, least, 1)
+    moved = any_of_four(keys[1:] != keys[:-1])  # (K - 1, J)
+    angles, coupled = {}, {}
+    for order, index in self._groups.items():
+        if order is None:
+            continue
+        angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
+        coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
+        root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
+        # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
+        # times the average
+        wanted = np.ceil(np.where(eased, EASE_PEAK * root, root)).astype(int)
+        needed = np.maximum(needed, wanted)
+    base = np.where(eased, least, 1)
+    if cut is not None:
+        needed[np.asarray(cut, bool)] = 1
+        base[np.asarray(cut, bool)] = 1
+    # the bound is loose (a slerp near the box's middle stays inside it): fewer steps
+    # where the slerps between them are checked to stay inside
+    for share in FEWER_STEPS:
+        more = np.flatnonzero(needed > base)
+        if not len(more):
+            break
+        fewer = np.maximum(base[more], np.ceil(needed[more] * share).astype(int))
+        trial = more[fewer < needed[more]]
+        fewer = fewer[fewer < needed[more]]
+        if len(trial):
+            inside = self._slerps_inside(angles, coupled, trial, fewer, eased[trial])
+            needed[trial[inside]] = fewer[inside]
+    self._steps_near_lock(angles, coupled, needed, eased, cut)
+    if needed.max() <= 1:
+        return keys, times, np.arange(len(keys))
+    # every inserted key: the pair it falls in, its step and its fraction of the way
+    gaps = needed - 1
+    pair = np.repeat(np.arange(len(needed)), gaps)
+    step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
+    uniform = step / needed[pair]
+    fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
+    positions = np.concatenate([[0], np.cumsum(needed)])
+    slots = positions[pair] + step.astype(int)
+    out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
+    out_times = np.empty(positions[-1] + 1)
+    out_keys[positions], out_times[positions] = keys, times
+    out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
+    # each inserted key starts as its interval's first; the joints that move over the
+    # interval are interpolated (most finger joints hold still and keep their key), each
+    # (key, joint) found by its row in the flat (keys * joints, 4) view
+    out_keys[slots] = keys[pair]
+    flat_keys = out_keys.reshape(-1, 4)
+    moves = moved[pair]
+    for order, index in self._groups.items():
+        which, column = np.nonzero(moves[:, index])
+        if not len(which):
+            continue
+        joint = index[column]
+        rows = slots[which] * len(self.joints) + joint
+        start = flat_keys[rows]
+        if order is None:
+            flat_keys[rows] = slerp(start, keys[pair[which] + 1, joint], fraction[which])
+            continue
+        group_angles = angles[order].reshape(-1, 3)
+        first_rows = pair[which] * len(index) + column
+        first = group_angles[first_rows]
+        wanted = first + fraction[which, None] * (group_angles[first_rows + len(index)]
+                                                  - first)
+        rebuilt = quaternion_from_euler(wanted, order)
+        flip = np.sum(rebuilt * start, axis=-1) < 0
+        flat_keys[rows] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
+    return out_keys, out_times, positions

@@ -129,6 +129,9 @@ def _load() -> ctypes.CDLL:
                                     ctypes.c_int64, ctypes.c_int, ctypes.c_double,
                                     ctypes.c_double, _F64, _F64, _U8]
     library.torso_check.restype = None
+    library.inserted_keys.argtypes = [_F64, ctypes.c_int64, _I64, _U8, ctypes.c_int64, _I64,
+                                      _I64, _F64, ctypes.c_int64, *order, _F64]
+    library.inserted_keys.restype = None
     return library
 
 
@@ -409,3 +412,33 @@ def torso_check(torso: Torso, wrist: np.ndarray, local: np.ndarray, hand: np.nda
                          _at(push if pushes else spare), _at(normal if pushes else spare),
                          _at(near))
     return push, normal, near.view(bool)
+
+
+def inserted_keys(out: np.ndarray, angles: np.ndarray, index: np.ndarray, moved: np.ndarray,
+                  pair: np.ndarray, slots: np.ndarray, fraction: np.ndarray,
+                  order: tuple) -> None:
+    """``densify.c``'s ``inserted_keys`` for one Euler ``order`` group: in the keys ``out``
+    (rows, J, 4; float64, C-contiguous), whose inserted keys ``slots`` (N,) still hold the
+    first key of their intervals ``pair`` (N,), each of the group's joints (``index``, its
+    columns) that moves over its interval (``moved``, (K - 1, J)) is set to its Euler angles
+    (``angles``, (K, J_g, 3)) interpolated ``fraction`` (N,) of the way, in the hemisphere of
+    the key it starts from; see :meth:`slcompile.solve.interpolate.PoseInterpolator.densify`."""
+    angles = np.ascontiguousarray(angles, dtype=np.float64)
+    index = np.ascontiguousarray(index, dtype=np.int64)
+    moved = np.ascontiguousarray(moved, dtype=np.uint8)
+    pair, slots = (np.ascontiguousarray(a, dtype=np.int64) for a in (pair, slots))
+    fraction = np.ascontiguousarray(fraction, dtype=np.float64)
+    keys, width = angles.shape[:2]
+    rows, joints = out.shape[:2]
+    count = len(pair)
+    if (out.dtype != np.float64 or not out.flags.c_contiguous or out.shape != (rows, joints, 4)
+            or angles.shape != (keys, width, 3) or index.shape != (width,)
+            or moved.shape != (max(keys - 1, 0), joints) or slots.shape != (count,)
+            or fraction.shape != (count,)
+            or (width and (index.min() < 0 or index.max() >= joints))
+            or (count and (pair.min() < 0 or pair.max() >= keys - 1
+                           or slots.min() < 0 or slots.max() >= rows))):
+        raise ValueError(f"inserted_keys: out {out.shape}, angles {angles.shape}, "
+                         f"{width} joints, moved {moved.shape}, {count} keys")
+    _LIBRARY.inserted_keys(_at(angles), width, _at(index), _at(moved), joints, _at(pair),
+                           _at(slots), _at(fraction), count, *order, _at(out))

@@ -221,34 +221,26 @@ class PoseInterpolator:
         fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
         positions = np.concatenate([[0], np.cumsum(needed)])
         slots = positions[pair] + step.astype(int)
-        out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
-        out_times = np.empty(positions[-1] + 1)
-        out_keys[positions], out_times[positions] = keys, times
+        # each inserted key starts as its interval's first (one gather: the keys after each
+        # given one are its interval's); the joints that move over the interval are then
+        # interpolated (most finger joints hold still and keep their key)
+        source = np.repeat(np.arange(len(keys)), np.append(needed, 1))
+        out_keys = np.asarray(keys, float)[source]
+        out_times = np.asarray(times, float)[source]
         out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
-        # each inserted key starts as its interval's first; the joints that move over the
-        # interval are interpolated (most finger joints hold still and keep their key), each
-        # (key, joint) found by its row in the flat (keys * joints, 4) view
-        out_keys[slots] = keys[pair]
-        flat_keys = out_keys.reshape(-1, 4)
-        moves = moved[pair]
         for order, index in self._groups.items():
-            which, column = np.nonzero(moves[:, index])
-            if not len(which):
+            if order is not None:
+                native.inserted_keys(out_keys, angles[order], index, moved, pair, slots,
+                                     fraction, kernel_order(order))
                 continue
-            joint = index[column]
-            rows = slots[which] * len(self.joints) + joint
-            start = flat_keys[rows]
-            if order is None:
-                flat_keys[rows] = slerp(start, keys[pair[which] + 1, joint], fraction[which])
-                continue
-            group_angles = angles[order].reshape(-1, 3)
-            first_rows = pair[which] * len(index) + column
-            first = group_angles[first_rows]
-            wanted = first + fraction[which, None] * (group_angles[first_rows + len(index)]
-                                                      - first)
-            rebuilt = quaternion_from_euler(wanted, order)
-            flip = np.sum(rebuilt * start, axis=-1) < 0
-            flat_keys[rows] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
+            # free joints slerped, each (key, joint) found by its row in the flat view
+            which, column = np.nonzero(moved[pair][:, index])
+            if len(which):
+                joint = index[column]
+                rows = slots[which] * len(self.joints) + joint
+                flat_keys = out_keys.reshape(-1, 4)
+                flat_keys[rows] = slerp(flat_keys[rows], keys[pair[which] + 1, joint],
+                                        fraction[which])
         return out_keys, out_times, positions
 
     def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
