@@ -4,7 +4,7 @@ tests/test_native_slerps.py and test_native_densify.py hold the C kernels to.
 ``slerps_inside``, ``strays_along``, ``lock_sine_along`` and ``densify`` are the former
 ``slcompile.solve.interpolate.PoseInterpolator._slerps_inside``, ``_strays_along``,
 ``_lock_sine_along`` and ``densify``, unchanged but for taking the interpolator as their first
-argument."""
+argument; ``coupling`` is the former ``slcompile.solve.interpolate._coupling``."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import numpy as np
 
 from slcompile.body.limits import (clamp_distance, halfway_outside, outside_box,
                                    quaternion_from_euler)
-from slcompile.solve.interpolate import (EASE_PEAK, FEWER_STEPS, INSIDE_RADIANS, LOCK_PASS,
-                                         LOCK_SAMPLES, NEAREST_SPREAD, SLERP_PRODUCT, _coupling,
+from slcompile.solve.interpolate import (EASE_PEAK, FEWER_STEPS, GIMBAL_FLOOR, INSIDE_RADIANS,
+                                         LOCK_PASS, LOCK_SAMPLES, NEAREST_SPREAD, SLERP_PRODUCT,
                                          _sine_form)
 from slcompile.solve.quaternions import any_of_four, slerp
 from slcompile.solve.timing import minimum_jerk
@@ -133,7 +133,7 @@ def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None 
         if order is None:
             continue
         angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
-        coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
+        coupled[order] = coupling(angles[order][:-1], angles[order][1:])
         root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
         # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
         # times the average
@@ -195,3 +195,14 @@ def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None 
         flip = np.sum(rebuilt * start, axis=-1) < 0
         flat_keys[rows] = np.negative(rebuilt, out=rebuilt, where=flip[:, None])
     return out_keys, out_times, positions
+
+
+def coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
+    """The former ``_coupling``: the bound's products of Euler angles ``first`` to ``last``."""
+    turn = np.abs(last - first)
+    products = np.maximum.reduce([turn[..., 0] * turn[..., 1], turn[..., 1] * turn[..., 2],
+                                  turn[..., 0] * turn[..., 2]])
+    middle = np.stack([first[..., 1], last[..., 1], (first[..., 1] + last[..., 1]) / 2])
+    crosses = (np.abs(first[..., 1]) - np.pi / 2) * (np.abs(last[..., 1]) - np.pi / 2) < 0
+    nearness = np.where(crosses, 0.0, np.abs(np.cos(middle)).min(axis=0))
+    return products / np.maximum(nearness, GIMBAL_FLOOR) ** 2

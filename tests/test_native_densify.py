@@ -1,7 +1,8 @@
-"""The densifier's inserted keys made in C (slcompile/native/densify.c) against the numpy form
-they replaced (tests/reference_interpolate.py's ``densify``), to the bit: for every densifying
-that compiling the dev dictionary's first signs asks for, and for random keys of limited and
-free joints (hemispheres mixed, transitions and cuts among the intervals)."""
+"""The densifier's inserted keys and its bound's coupling made in C (slcompile/native/densify.c)
+against the numpy forms they replaced (tests/reference_interpolate.py's ``densify`` and
+``coupling``), to the bit: for every densifying that compiling the dev dictionary's first signs
+asks for, for random keys of limited and free joints (hemispheres mixed, transitions and cuts
+among the intervals), and for angles at, near and across gimbal lock."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from conftest import calls_while_compiling
 from slcompile import native
 from slcompile.body import load_skeleton
 from slcompile.body.limits import kernel_order, quaternion_from_euler
-from slcompile.solve.interpolate import PoseInterpolator
+from slcompile.solve.interpolate import GIMBAL_FLOOR, PoseInterpolator, _coupling
 
 SKELETON = load_skeleton()
 JOINTS = ("r_shoulder", "r_elbow", "r_wrist", "r_index1", "r_index2", "l_shoulder", "l_elbow",
@@ -107,3 +108,31 @@ def test_the_kernel_refuses_arrays_of_the_wrong_shape(bad):
         out = np.zeros((5, 3, 4), np.float32)
     with pytest.raises(ValueError, match="inserted_keys"):
         native.inserted_keys(out, order=kernel_order("zyx"), **args)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(0, 40))
+def test_the_coupling_is_the_reference_s(seed, rows):
+    rng = np.random.default_rng(seed)
+    first, last = rng.uniform(-np.pi, np.pi, size=(2, rows, 5, 3))
+    # middle angles at the lock, a hair either side of it, crossing it and at zero
+    lock = rng.choice([np.pi / 2, -np.pi / 2, np.nextafter(np.pi / 2, 0), 0.0, np.nan],
+                      size=(2, rows, 5))
+    pick = rng.random((2, rows, 5)) < 0.4
+    first[..., 1] = np.where(pick[0], lock[0], first[..., 1])
+    last[..., 1] = np.where(pick[1], lock[1], last[..., 1])
+    found = _coupling(first, last)
+    assert found.shape == (rows, 5)
+    assert np.array_equal(found, reference_interpolate.coupling(first, last), equal_nan=True)
+
+
+def test_the_coupling_is_weighted_up_near_the_lock_and_floored():
+    turn = np.array([[0.0, 0.2, 0.0]])
+    far, near = np.array([[0.0, 0.1, 0.0]]), np.array([[0.0, 1.5, 0.0]])
+    assert _coupling(far, far + turn)[0] == 0.0  # one angle changing: no product
+    both = np.array([[0.1, 0.1, 0.0]])
+    assert _coupling(far, far + both)[0] < _coupling(near, near + both)[0]
+    across = np.array([[0.0, 1.5, 0.0]]), np.array([[0.1, 1.7, 0.0]])
+    assert _coupling(*across)[0] == pytest.approx(0.1 * 0.2 / GIMBAL_FLOOR ** 2)
+    with pytest.raises(ValueError, match="_coupling"):
+        _coupling(np.zeros((2, 3)), np.zeros((3, 3)))

@@ -132,6 +132,8 @@ def _load() -> ctypes.CDLL:
     library.inserted_keys.argtypes = [_F64, ctypes.c_int64, _I64, _U8, ctypes.c_int64, _I64,
                                       _I64, _F64, ctypes.c_int64, *order, _F64]
     library.inserted_keys.restype = None
+    library.coupling_rows.argtypes = [_F64, _F64, ctypes.c_int64, ctypes.c_double, _F64]
+    library.coupling_rows.restype = None
     return library
 
 
@@ -442,3 +444,13 @@ def inserted_keys(out: np.ndarray, angles: np.ndarray, index: np.ndarray, moved:
                          f"{width} joints, moved {moved.shape}, {count} keys")
     _LIBRARY.inserted_keys(_at(angles), width, _at(index), _at(moved), joints, _at(pair),
                            _at(slots), _at(fraction), count, *order, _at(out))
+
+
+def coupling_rows(first: np.ndarray, last: np.ndarray, floor: float) -> np.ndarray:
+    """``densify.c``'s ``coupling_rows``: per row of Euler angles ``first`` and ``last``
+    (N, 3 each), the densifier's bound on how far a slerp between them strays; see
+    :func:`slcompile.solve.interpolate._coupling`."""
+    first, last = _rows(first, last, width=(3, 3))
+    out = np.empty(len(first))
+    _LIBRARY.coupling_rows(_at(first), _at(last), len(first), float(floor), _at(out))
+    return out

@@ -1,10 +1,13 @@
-/* The keys PoseInterpolator.densify inserts, for the joints of one Euler order: each moving
- * joint's angles interpolated from its interval's first key to the next, made a quaternion
- * and kept in the hemisphere of the key it starts from, written in place, in one pass rather
- * than half a dozen numpy temporaries over every inserted key.  Row by row in the order of
- * operations of the numpy form it replaced (tests/reference_interpolate.py's
- * inserted_keys), to the bit: a lerp, limits.c's quaternion and a dot product summed left
- * to right (as numpy sums four along an axis). */
+/* The densifier's inner loops over every key of a batch's signs (PoseInterpolator.densify):
+ * the bound's coupling of each interval's joints (coupling_rows), and the keys it inserts
+ * (inserted_keys), for the joints of one Euler order: each moving joint's angles
+ * interpolated from its interval's first key to the next, made a quaternion and kept in the
+ * hemisphere of the key it starts from, written in place, in one pass rather than half a
+ * dozen numpy temporaries over every inserted key.  Row by row in the order of operations of
+ * the numpy forms they replaced (tests/reference_interpolate.py's coupling and densify), to
+ * the bit: numpy's maximum and minimum of three in turn, its cos (the C library's), a lerp,
+ * limits.c's quaternion and a dot product summed left to right (as numpy sums four along an
+ * axis). */
 #include <stdint.h>
 
 #include "kernels.h"
@@ -33,5 +36,25 @@ void inserted_keys(const double *angles, int64_t width, const int64_t *index,
             dot += q[3] * key[3];
             for (int d = 0; d < 4; d++) key[d] = dot < 0 ? -q[d] : q[d];
         }
+    }
+}
+
+/* interpolate._coupling, row by row: per row of Euler angles first and last (rows, 3 each),
+ * the largest product of two angle changes over the square of the nearness to gimbal lock
+ * (|cos| of the middle angle at the ends and halfway, the least; 0 where the way crosses
+ * the lock), the nearness at least floor. */
+void coupling_rows(const double *first, const double *last, int64_t rows, double floor,
+                   double *out) {
+    for (int64_t r = 0; r < rows; r++) {
+        const double *a = first + 3 * r, *b = last + 3 * r;
+        double t0 = fabs(b[0] - a[0]), t1 = fabs(b[1] - a[1]), t2 = fabs(b[2] - a[2]);
+        double products = np_maximum(np_maximum(t0 * t1, t1 * t2), t0 * t2);
+        int crosses = (fabs(a[1]) - PI / 2) * (fabs(b[1]) - PI / 2) < 0;
+        double nearness = 0.0;
+        if (!crosses)
+            nearness = np_minimum(np_minimum(fabs(cos(a[1])), fabs(cos(b[1]))),
+                                  fabs(cos((a[1] + b[1]) / 2)));
+        double bounded = np_maximum(nearness, floor);
+        out[r] = products / (bounded * bounded);
     }
 }

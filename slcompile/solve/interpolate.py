@@ -329,12 +329,13 @@ def _coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
     """How far a slerp from Euler angles ``first`` to ``last`` (..., 3; in the box, no
     wrap-around) strays from the straight Euler path, as the largest product of two angle
     changes, weighted up near gimbal lock (the middle angle near 90 degrees), where the angles
-    stop describing the rotation smoothly."""
-    turn = np.abs(last - first)
-    products = np.maximum.reduce([turn[..., 0] * turn[..., 1], turn[..., 1] * turn[..., 2],
-                                  turn[..., 0] * turn[..., 2]])
-    middle = np.stack([first[..., 1], last[..., 1], (first[..., 1] + last[..., 1]) / 2])
-    crosses = (np.abs(first[..., 1]) - np.pi / 2) * (np.abs(last[..., 1]) - np.pi / 2) < 0
-    nearness = np.where(crosses, 0.0, np.abs(np.cos(middle)).min(axis=0))
-    return products / np.maximum(nearness, GIMBAL_FLOOR) ** 2
+    stop describing the rotation smoothly: the nearness is the least |cos| of the middle
+    angle at the ends and halfway (0 where the way crosses the lock), at least
+    ``GIMBAL_FLOOR``.  In C, row by row (``slcompile/native/densify.c``; the numpy form it
+    replaced is tests/reference_interpolate.py's ``coupling``)."""
+    first, last = np.asarray(first, float), np.asarray(last, float)
+    if first.shape != last.shape:
+        raise ValueError(f"_coupling: angles of shapes {first.shape} and {last.shape}")
+    return native.coupling_rows(first.reshape(-1, 3), last.reshape(-1, 3),
+                                GIMBAL_FLOOR).reshape(first.shape[:-1])
 
