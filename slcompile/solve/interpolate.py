@@ -177,7 +177,9 @@ class PoseInterpolator:
         (see :meth:`keys_needed`); also where each given key is in the result.  An interval
         marked in ``eased`` (K - 1,) is a transition: it gets at least ``least`` intervals,
         its keys at minimum-jerk fractions of the way (at even fractions of its time).  An
-        interval marked in ``cut`` gets no keys (it joins the keys of two signs)."""
+        interval marked in ``cut`` gets no keys (it joins the keys of two signs).  The limited
+        joints' inserted keys are made in C (``slcompile/native/densify.c``; the numpy form
+        it replaced is tests/reference_interpolate.py's ``densify``)."""
         if len(keys) < 2 or not len(self.joints):
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
