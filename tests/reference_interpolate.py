@@ -4,13 +4,14 @@ tests/test_native_slerps.py and test_native_densify.py hold the C kernels to.
 ``slerps_inside``, ``strays_along``, ``lock_sine_along`` and ``densify`` are the former
 ``slcompile.solve.interpolate.PoseInterpolator._slerps_inside``, ``_strays_along``,
 ``_lock_sine_along`` and ``densify``, unchanged but for taking the interpolator as their first
-argument; ``coupling`` is the former ``slcompile.solve.interpolate._coupling``."""
+argument (``key_angles`` the former ``_key_angles``, of the group's own columns); ``coupling``
+is the former ``slcompile.solve.interpolate._coupling``."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from slcompile.body.limits import (clamp_distance, halfway_outside, outside_box,
+from slcompile.body.limits import (clamp_distance, euler_in_box, halfway_outside, outside_box,
                                    quaternion_from_euler)
 from slcompile.solve.interpolate import (EASE_PEAK, FEWER_STEPS, GIMBAL_FLOOR, INSIDE_RADIANS,
                                          LOCK_PASS, LOCK_SAMPLES, NEAREST_SPREAD, SLERP_PRODUCT,
@@ -132,7 +133,7 @@ def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None 
     for order, index in self._groups.items():
         if order is None:
             continue
-        angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
+        angles[order] = key_angles(self, order, keys[:, index], moved[:, index])
         coupled[order] = coupling(angles[order][:-1], angles[order][1:])
         root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
         # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
@@ -206,3 +207,19 @@ def coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
     crosses = (np.abs(first[..., 1]) - np.pi / 2) * (np.abs(last[..., 1]) - np.pi / 2) < 0
     nearness = np.where(crosses, 0.0, np.abs(np.cos(middle)).min(axis=0))
     return products / np.maximum(nearness, GIMBAL_FLOOR) ** 2
+
+
+def key_angles(self, order: str, quats: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """The former ``PoseInterpolator._key_angles``: the Euler angles of keys (K, J_g, 4) of
+    one order group, worked out only where a joint's key differs from the one before."""
+    changed = np.ones(quats.shape[:2], bool)
+    changed[1:] = moved
+    lo, hi = self._boxes[order]
+    key, joint = np.nonzero(changed)
+    found = euler_in_box(quats[key, joint], order, lo[joint], hi[joint])
+    # each entry takes the angles of the last changed key of its joint
+    last = np.where(changed, np.arange(len(quats))[:, None], 0)
+    np.maximum.accumulate(last, axis=0, out=last)
+    slot = np.full(quats.shape[:2], -1)
+    slot[key, joint] = np.arange(len(key))
+    return found[slot[last, np.arange(quats.shape[1])[None]]]

@@ -1,6 +1,6 @@
-"""The densifier's inserted keys and its bound's coupling made in C (slcompile/native/densify.c)
-against the numpy forms they replaced (tests/reference_interpolate.py's ``densify`` and
-``coupling``), to the bit: for every densifying that compiling the dev dictionary's first signs
+"""The densifier's keys' angles, inserted keys and bound's coupling made in C
+(slcompile/native/densify.c) against the numpy forms they replaced
+(tests/reference_interpolate.py's ``key_angles``, ``densify`` and ``coupling``), to the bit: for every densifying that compiling the dev dictionary's first signs
 asks for, for random keys of limited and free joints (hemispheres mixed, transitions and cuts
 among the intervals), and for angles at, near and across gimbal lock."""
 
@@ -90,6 +90,33 @@ def test_random_keys_have_keys_inserted_and_turned_over():
     assert changed[moved].all() and not changed[~moved].any()
     # the kernel keeps each key in its start's hemisphere, whichever way the angles give
     assert (np.sum(rebuilt * start, axis=-1)[moved] >= 0).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 12))
+def test_the_key_angles_are_the_reference_s(seed, count):
+    interpolator, keys = _keys(seed, count)
+    moved = np.any(keys[1:] != keys[:-1], axis=-1)
+    for order, index in interpolator._groups.items():
+        if order is None:
+            continue
+        found = interpolator._key_angles(order, keys, moved)
+        want = reference_interpolate.key_angles(interpolator, order, keys[:, index],
+                                                moved[:, index])
+        assert found.shape == (count, len(index), 3) and np.array_equal(found, want)
+        # a joint holding still keeps its angles, whatever its key (only moved ones are read)
+        held = np.flatnonzero(~moved[:, index[0]]) + 1
+        assert np.array_equal(found[held, 0], found[held - 1, 0])
+
+
+def test_the_key_angles_kernel_refuses_arrays_of_the_wrong_shape():
+    box = np.zeros((2, 3))
+    with pytest.raises(ValueError, match="key_angles"):
+        native.key_angles(np.zeros((3, 4, 4)), np.array([0, 4]), np.ones((2, 4), bool), box,
+                          box, kernel_order("zyx"))
+    with pytest.raises(ValueError, match="key_angles"):
+        native.key_angles(np.zeros((3, 4, 4)), np.array([0, 1]), np.ones((3, 4), bool), box,
+                          box, kernel_order("zyx"))
 
 
 @pytest.mark.parametrize("bad", ["moved", "slots", "index", "out"])

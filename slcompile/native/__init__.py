@@ -134,6 +134,9 @@ def _load() -> ctypes.CDLL:
     library.inserted_keys.restype = None
     library.coupling_rows.argtypes = [_F64, _F64, ctypes.c_int64, ctypes.c_double, _F64]
     library.coupling_rows.restype = None
+    library.key_angles.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, _I64, ctypes.c_int64,
+                                   _U8, _F64, _F64, *order, _F64]
+    library.key_angles.restype = None
     return library
 
 
@@ -453,4 +456,28 @@ def coupling_rows(first: np.ndarray, last: np.ndarray, floor: float) -> np.ndarr
     first, last = _rows(first, last, width=(3, 3))
     out = np.empty(len(first))
     _LIBRARY.coupling_rows(_at(first), _at(last), len(first), float(floor), _at(out))
+    return out
+
+
+def key_angles(keys: np.ndarray, index: np.ndarray, moved: np.ndarray, lo: np.ndarray,
+               hi: np.ndarray, order: tuple) -> np.ndarray:
+    """``densify.c``'s ``key_angles``: the Euler angles (K, J_g, 3) in the ``order`` of the
+    keys (K, J, 4) of one order group's joints (``index``, their columns), each in its box
+    [lo, hi] (J_g, 3), worked out where a joint's key differs from the one before
+    (``moved``, (K - 1, J)), repeated where it holds still; see
+    :meth:`slcompile.solve.interpolate.PoseInterpolator._key_angles`."""
+    keys, lo, hi = (np.ascontiguousarray(a, dtype=np.float64) for a in (keys, lo, hi))
+    index = np.ascontiguousarray(index, dtype=np.int64)
+    moved = np.ascontiguousarray(moved, dtype=np.uint8)
+    count, joints = keys.shape[:2]
+    width = len(index)
+    if (keys.shape != (count, joints, 4) or index.shape != (width,)
+            or moved.shape != (max(count - 1, 0), joints) or lo.shape != (width, 3)
+            or hi.shape != (width, 3)
+            or (width and (index.min() < 0 or index.max() >= joints))):
+        raise ValueError(f"key_angles: keys {keys.shape}, {width} joints, moved {moved.shape}, "
+                         f"boxes {lo.shape}")
+    out = np.empty((count, width, 3))
+    _LIBRARY.key_angles(_at(keys), count, joints, _at(index), width, _at(moved), _at(lo),
+                        _at(hi), *order, _at(out))
     return out

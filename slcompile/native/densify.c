@@ -1,11 +1,11 @@
 /* The densifier's inner loops over every key of a batch's signs (PoseInterpolator.densify):
- * the bound's coupling of each interval's joints (coupling_rows), and the keys it inserts
- * (inserted_keys), for the joints of one Euler order: each moving joint's angles
+ * the keys' Euler angles (key_angles), the bound's coupling of each interval's joints
+ * (coupling_rows), and the keys it inserts (inserted_keys), for the joints of one Euler order: each moving joint's angles
  * interpolated from its interval's first key to the next, made a quaternion and kept in the
  * hemisphere of the key it starts from, written in place, in one pass rather than half a
  * dozen numpy temporaries over every inserted key.  Row by row in the order of operations of
- * the numpy forms they replaced (tests/reference_interpolate.py's coupling and densify), to
- * the bit: numpy's maximum and minimum of three in turn, its cos (the C library's), a lerp,
+ * the numpy forms they replaced (tests/reference_interpolate.py's key_angles, coupling and
+ * densify), to the bit: numpy's maximum and minimum of three in turn, its cos (the C library's), a lerp,
  * limits.c's quaternion and a dot product summed left to right (as numpy sums four along an
  * axis). */
 #include <stdint.h>
@@ -56,5 +56,27 @@ void coupling_rows(const double *first, const double *last, int64_t rows, double
                                   fabs(cos((a[1] + b[1]) / 2)));
         double bounded = np_maximum(nearness, floor);
         out[r] = products / (bounded * bounded);
+    }
+}
+
+/* PoseInterpolator._key_angles: the Euler angles (keys, width, 3; out) of the keys (keys,
+ * joints, 4) of one order group's joints (index, their columns), each in its joint's box
+ * [lo, hi] (width, 3) where the rotation has a triple there (limits.c's euler_in_box),
+ * worked out only where the joint's key differs from the one before (moved, (keys - 1,
+ * joints)): a joint holding still keeps its angles. */
+void key_angles(const double *keys, int64_t count, int64_t joints, const int64_t *index,
+                int64_t width, const uint8_t *moved, const double *lo, const double *hi,
+                int axis_i, int axis_j, int axis_k, double sign, double gimbal, double *out) {
+    for (int64_t k = 0; k < count; k++) {
+        for (int64_t c = 0; c < width; c++) {
+            int64_t j = index[c];
+            double *angles = out + 3 * (k * width + c);
+            if (k > 0 && !moved[(k - 1) * joints + j]) {
+                for (int d = 0; d < 3; d++) angles[d] = angles[d - 3 * width];
+                continue;
+            }
+            euler_in_box_rows(keys + 4 * (k * joints + j), 1, axis_i, axis_j, axis_k, sign,
+                              gimbal, lo + 3 * c, hi + 3 * c, angles);
+        }
     }
 }

@@ -39,6 +39,9 @@ void halfway_outside_rows(const double *first, const double *last, int64_t rows,
                           uint8_t *out);
 void quaternion_rows(const double *angles, int64_t rows, int axis_i, int axis_j, int axis_k,
                      double sign, double gimbal, double *out);
+void euler_in_box_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int axis_k,
+                       double sign, double gimbal, const double *lo, const double *hi,
+                       double *out);
 void chain_pose_rows(int64_t joints, const int64_t *parents, const double *offsets,
                      const uint8_t *rotated, const double *locals, int64_t rows,
                      double *positions, double *orientations);

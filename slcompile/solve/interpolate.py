@@ -91,21 +91,14 @@ class PoseInterpolator:
                             np.tile(hi, (k, 1)))
         return flat.reshape(k, -1, 3)
 
-    def _key_angles(self, order: str, quats: np.ndarray, moved: np.ndarray) -> np.ndarray:
-        """:meth:`_angles` of keys (K, J_g, 4), worked out only where a joint's key differs
-        from its key before (``moved``, (K - 1, J_g); the rest repeat: a joint holding still
-        keeps its angles)."""
-        changed = np.ones(quats.shape[:2], bool)
-        changed[1:] = moved
+    def _key_angles(self, order: str, keys: np.ndarray, moved: np.ndarray) -> np.ndarray:
+        """:meth:`_angles` of the order group's joints in keys (K, J, 4), worked out only
+        where a joint's key differs from its key before (``moved``, (K - 1, J); the rest
+        repeat: a joint holding still keeps its angles).  In C (``slcompile/native/
+        densify.c``; the numpy form it replaced is tests/reference_interpolate.py's
+        ``key_angles``)."""
         lo, hi = self._boxes[order]
-        key, joint = np.nonzero(changed)
-        found = euler_in_box(quats[key, joint], order, lo[joint], hi[joint])
-        # each entry takes the angles of the last changed key of its joint
-        last = np.where(changed, np.arange(len(quats))[:, None], 0)
-        np.maximum.accumulate(last, axis=0, out=last)
-        slot = np.full(quats.shape[:2], -1)
-        slot[key, joint] = np.arange(len(key))
-        return found[slot[last, np.arange(quats.shape[1])[None]]]
+        return native.key_angles(keys, self._groups[order], moved, lo, hi, kernel_order(order))
 
     def _pose_angles(self, pose: np.ndarray) -> dict[str, np.ndarray]:
         """Per order group, the pose's Euler angles (J_g, 3) in the joints' boxes."""
@@ -189,7 +182,7 @@ class PoseInterpolator:
         for order, index in self._groups.items():
             if order is None:
                 continue
-            angles[order] = self._key_angles(order, keys[:, index], moved[:, index])
+            angles[order] = self._key_angles(order, keys, moved)
             coupled[order] = _coupling(angles[order][:-1], angles[order][1:])
             root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
             # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
