@@ -137,6 +137,10 @@ def _load() -> ctypes.CDLL:
     library.key_angles.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, _I64, ctypes.c_int64,
                                    _U8, _F64, _F64, *order, _F64]
     library.key_angles.restype = None
+    library.moving_joints.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, _U8]
+    library.moving_joints.restype = None
+    library.kept_keys.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, _U8]
+    library.kept_keys.restype = None
     return library
 
 
@@ -481,3 +485,28 @@ def key_angles(keys: np.ndarray, index: np.ndarray, moved: np.ndarray, lo: np.nd
     _LIBRARY.key_angles(_at(keys), count, joints, _at(index), width, _at(moved), _at(lo),
                         _at(hi), *order, _at(out))
     return out
+
+
+def moving_joints(keys: np.ndarray, tolerance: float) -> np.ndarray:
+    """``keys.c``'s ``moving_joints``: which joints (J,) of keys (K, J, 4) have some key more
+    than ``tolerance`` off their first in some component; see
+    :func:`slcompile.solve.motion._finish`."""
+    keys = np.ascontiguousarray(keys, dtype=np.float64)
+    if keys.ndim != 3 or keys.shape[2] != 4 or not len(keys):
+        raise ValueError(f"moving_joints: keys {keys.shape}")
+    moving = np.empty(keys.shape[1], np.uint8)
+    _LIBRARY.moving_joints(_at(keys), len(keys), keys.shape[1], float(tolerance), _at(moving))
+    return moving.view(bool)
+
+
+def kept_keys(rotations: np.ndarray, tolerance: float) -> np.ndarray:
+    """``keys.c``'s ``kept_keys``: per joint and key of rotations (J, K, 4), whether the key is
+    kept (the first and the last, and any not within ``tolerance`` of both its neighbours);
+    see :func:`slcompile.solve.motion.keyed_groups`."""
+    rotations = np.ascontiguousarray(rotations, dtype=np.float64)
+    if rotations.ndim != 3 or rotations.shape[2] != 4:
+        raise ValueError(f"kept_keys: rotations {rotations.shape}")
+    kept = np.empty(rotations.shape[:2], np.uint8)
+    _LIBRARY.kept_keys(_at(rotations), rotations.shape[0], rotations.shape[1], float(tolerance),
+                       _at(kept))
+    return kept.view(bool)

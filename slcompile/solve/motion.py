@@ -18,6 +18,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from slcompile import native
 from slcompile.body.limits import apply_limits, quaternion_multiply
 from slcompile.body.skeleton import Skeleton
 from slcompile.ir.plan import Plan
@@ -28,7 +29,7 @@ from slcompile.solve.clearance import TorsoClearance, Via
 from slcompile.solve.face import face_tracks
 from slcompile.solve.layout import Laid, MotionOptions, lay_out, transition_frames
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.solve.quaternions import all_of_four, angles_between, any_of_four, slerp
+from slcompile.solve.quaternions import angles_between, slerp
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
@@ -48,6 +49,10 @@ followed paths are many (every joint, float64), so a whole batch at once would h
 100 MB more at its peak.  64 takes no more time than 128 (on 2,048 entries: 1.58 and 1.59
 ms a sign) and 15 MB less at a batch's peak (the batch command's process tree: 244 MB
 against 283 MB with --jobs 2)."""
+STILL = 1e-9
+"""How far (in every component of its quaternion) a joint's key may be from another and still
+be the same rotation: a joint whose keys all are of its first does not move, and a key of the
+same rotation as the keys on both sides of it adds nothing."""
 CLEARANCE_ROUNDS = 2
 """Rounds of via poses: the second checks the ways to and from the first round's vias."""
 
@@ -80,9 +85,7 @@ def keyed_groups(joints: tuple[str, ...], times: np.ndarray, rotations: np.ndarr
     """The keys that move: a key of a joint that holds still on both sides (the same rotation
     as the keys before and after it) adds nothing to the interpolation and is dropped; joints
     left with the same key times share one :class:`JointKeys` (one times accessor)."""
-    still = all_of_four(np.abs(rotations[:, 1:] - rotations[:, :-1]) < 1e-9)  # (J, K-1)
-    keep = np.ones(rotations.shape[:2], bool)
-    keep[:, 1:-1] = ~(still[:, :-1] & still[:, 1:])
+    keep = native.kept_keys(rotations, STILL)  # (J, K), in C: slcompile/native/keys.c
     groups: dict[bytes, list[int]] = {}
     for row in range(len(joints)):
         groups.setdefault(keep[row].tobytes(), []).append(row)
@@ -306,12 +309,10 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     plan, joints, fps = laid.plan, laid.joints, options.fps
     times_s = dense_frames / fps
     if joints:
-        # a joint moves where some key is more than 1e-9 off its first in some component: the
+        # a joint moves where some key is more than STILL off its first in some component: the
         # largest and the smallest key against the first tell (rounding keeps the order of
-        # differences), two reductions instead of a difference of every key
-        first = dense[0]
-        moving = any_of_four((dense.max(axis=0) - first > 1e-9)
-                             | (first - dense.min(axis=0) > 1e-9))
+        # differences), in one pass in C (slcompile/native/keys.c)
+        moving = native.moving_joints(dense, STILL)
         rotations = np.transpose(dense, (1, 0, 2))[moving]
     else:
         moving, rotations = np.zeros(0, bool), np.zeros((0, len(dense), 4))
