@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import replace
-from typing import NamedTuple
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
 from slcompile.ir.plan import HandKey, HandPhase, Phase, Plan, Stroke, Vec3
-from slcompile.solve.timing import minimum_jerk
+from slcompile.solve.timing import minimum_jerk_at
 
 STRAIGHT_KEYS = 4
 CURVED_KEYS = 8
@@ -251,40 +251,44 @@ def _at_key(phase: int, fraction: float, key: HandKey, start: HandKey, blend: fl
 
 def _on_stroke(phase: int, count: int, hand: HandPhase, start: HandKey, lag: float
                ) -> list[Sample]:
-    """The ``count`` samples of a stroke, at fractions 1/count .. 1 of its phase."""
+    """The ``count`` samples of a stroke, at fractions 1/count .. 1 of its phase (in plain
+    floats: a stroke has a few samples, for which numpy's calls cost more than the sums)."""
     stroke = hand.stroke
     assert stroke is not None
     passes = stroke.repetition
-    fraction = np.arange(1, count + 1) / count
+    fractions = [k / count for k in range(1, count + 1)]
     if lag:  # alternating: the two hands half a pass apart, both ending with the phase
-        stretch = 1.0 + 0.5 / passes
-        used = np.clip(fraction * stretch - (0.5 / passes if lag > 0 else 0.0), 0.0, 1.0)
+        stretch, behind = 1.0 + 0.5 / passes, (0.5 / passes if lag > 0 else 0.0)
+        used = [min(max(f * stretch - behind, 0.0), 1.0) for f in fractions]
     else:
-        used = fraction
-    position = used * passes
-    done = np.minimum(position.astype(int), passes - 1)
-    within = position - done if steady(stroke) else minimum_jerk(position - done)
-    forward = stroke.closed | (done % 2 == 0)
-    s = np.where(forward, within, 1.0 - within)
-    offsets = (np.asarray(start.offset, float) + _interpolate(np.asarray(stroke.path, float), s)
-               ).tolist()
-    curls = _interpolate(np.asarray(stroke.fingers, float)[:, None], s)[:, 0].tolist() \
-        if stroke.fingers else [0.0] * count
-    turns = _interpolate(np.asarray(stroke.turn, float)[:, None], s)[:, 0].tolist() \
-        if stroke.turn else [0.0] * count
-    blends = np.minimum(1.0, position) if passes == 1 else used
+        used = fractions
+    positions = [u * passes for u in used]
+    eased = not steady(stroke)
+    ways = []  # how far along the path each sample is, back and forth pass by pass
+    for position in positions:
+        done = min(int(position), passes - 1)
+        within = position - done
+        if eased:
+            within = minimum_jerk_at(within)
+        ways.append(within if stroke.closed or done % 2 == 0 else 1.0 - within)
+    offsets = [tuple(o + v for o, v in zip(start.offset, point))
+               for point in _along(stroke.path, ways)]
+    curls = [c for (c,) in _along([(c,) for c in stroke.fingers], ways)] if stroke.fingers \
+        else [0.0] * count
+    turns = [t for (t,) in _along([(t,) for t in stroke.turn], ways)] if stroke.turn \
+        else [0.0] * count
+    blends = [min(1.0, p) for p in positions] if passes == 1 else used
     key = hand.key
     travels = any(max(along) - min(along) > 1e-6 for along in zip(*stroke.path))
     axis = twist_axis(stroke, start.finger)
-    return [Sample(phase=phase, fraction=f, site=start.site, offset=tuple(offset),
+    return [Sample(phase=phase, fraction=f, site=start.site, offset=offset,
                    point=start.point, palm_start=start.palm, finger_start=start.finger,
                    palm=key.palm, finger=key.finger, blend=blend,
                    handshape=key.handshape if u >= 0.5 else start.handshape, curl=curl,
                    turn_axis=axis, turn=turn, turn_toward=stroke.turn_toward,
                    contact=start.contact is not None, stroke=True, travels=travels)
-            for f, u, offset, curl, turn, blend in zip(fraction.tolist(), used.tolist(),
-                                                        offsets, curls, turns,
-                                                        blends.tolist())]
+            for f, u, offset, curl, turn, blend in zip(fractions, used, offsets, curls, turns,
+                                                        blends)]
 
 
 def twist_axis(stroke: Stroke, finger: tuple[float, float, float]
@@ -310,11 +314,16 @@ def twist_axis(stroke: Stroke, finger: tuple[float, float, float]
     return tuple(float(x) for x in sense * along)
 
 
-def _interpolate(values: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Linear interpolation of sampled values (n, d) at parameters s (m,) in [0, 1]: (m, d)."""
+def _along(values: Sequence[Sequence[float]], ways: list[float]) -> list[tuple[float, ...]]:
+    """Linear interpolation of sampled values (n points of d) at parameters ``ways`` in
+    [0, 1]: a point each."""
     if len(values) == 1:
-        return np.repeat(values, len(s), axis=0)
-    x = s * (len(values) - 1)
-    i = np.minimum(x.astype(int), len(values) - 2)
-    t = (x - i)[:, None]
-    return values[i] * (1 - t) + values[i + 1] * t
+        return [tuple(float(v) for v in values[0])] * len(ways)
+    last = len(values) - 2
+    out = []
+    for way in ways:
+        x = way * (last + 1)
+        i = min(int(x), last)
+        t = x - i
+        out.append(tuple(a * (1 - t) + b * t for a, b in zip(values[i], values[i + 1])))
+    return out

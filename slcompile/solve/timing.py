@@ -46,6 +46,12 @@ def minimum_jerk(t: np.ndarray | float) -> np.ndarray:
     return t * t * t * (10 - 15 * t + 6 * t * t)
 
 
+def minimum_jerk_at(t: float) -> float:
+    """:func:`minimum_jerk` of one time fraction, as a plain float (the same operations)."""
+    t = min(max(t, 0.0), 1.0)
+    return t * t * t * (10 - 15 * t + 6 * t * t)
+
+
 def frames(seconds: float, fps: float, minimum: int = 1) -> int:
     """A duration as a whole number of frames (at least ``minimum``)."""
     return max(minimum, int(math.ceil(seconds * fps - 1e-9)))
