@@ -1,8 +1,9 @@
 """The densifier's keys' angles, inserted keys and bound's coupling made in C
 (slcompile/native/densify.c) against the numpy forms they replaced
-(tests/reference_interpolate.py's ``key_angles``, ``densify`` and ``coupling``), to the bit: for every densifying that compiling the dev dictionary's first signs
-asks for, for random keys of limited and free joints (hemispheres mixed, transitions and cuts
-among the intervals), and for angles at, near and across gimbal lock."""
+(tests/reference_interpolate.py's ``key_angles``, ``densify`` and ``coupling``), to the bit:
+for every densifying that compiling the dev dictionary's first signs asks for, for random keys
+of limited and free joints (hemispheres mixed, transitions and cuts among the intervals), and
+for angles at, near and across gimbal lock."""
 
 from __future__ import annotations
 

@@ -1,12 +1,13 @@
-/* The densifier's inner loops over every key of a batch's signs (PoseInterpolator.densify):
- * the keys' Euler angles (key_angles), the bound's coupling of each interval's joints
- * (coupling_rows), and the keys it inserts (inserted_keys), for the joints of one Euler order: each moving joint's angles
- * interpolated from its interval's first key to the next, made a quaternion and kept in the
- * hemisphere of the key it starts from, written in place, in one pass rather than half a
- * dozen numpy temporaries over every inserted key.  Row by row in the order of operations of
- * the numpy forms they replaced (tests/reference_interpolate.py's key_angles, coupling and
- * densify), to the bit: numpy's maximum and minimum of three in turn, its cos (the C library's), a lerp,
- * limits.c's quaternion and a dot product summed left to right (as numpy sums four along an
+/* The densifier's inner loops over every key of a batch's signs (PoseInterpolator.densify),
+ * for the joints of one Euler order: the keys' Euler angles (key_angles), the bound's
+ * coupling of each interval's joints (coupling_rows), and the keys it inserts
+ * (inserted_keys: each moving joint's angles interpolated from its interval's first key to
+ * the next, made a quaternion and kept in the hemisphere of the key it starts from, written
+ * in place), each in one pass rather than numpy's gathers and temporaries over every key.
+ * Row by row in the order of operations of the numpy forms they replaced
+ * (tests/reference_interpolate.py's key_angles, coupling and densify), to the bit: numpy's
+ * maximum and minimum of three in turn, its cos (the C library's), a lerp, limits.c's Euler
+ * triple and quaternion, and a dot product summed left to right (as numpy sums four along an
  * axis). */
 #include <stdint.h>
 
