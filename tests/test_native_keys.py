@@ -1,7 +1,7 @@
-"""Which joints of a solved sign move and which of their keys are kept, worked out in C
-(slcompile/native/keys.c), against the numpy forms they replaced (tests/reference_keys.py):
-the same answers for keys that hold still, drift by about the tolerance (a hair either side of
-it) or jump, and for one or two keys."""
+"""Which keys of a solved sign's joints are kept, worked out in C (slcompile/native/keys.c),
+against the numpy form it replaced (tests/reference_keys.py): the same answers for keys that
+hold still, drift by about the tolerance (a hair either side of it, and exactly it) or jump,
+and for one or two keys."""
 
 from __future__ import annotations
 
@@ -36,15 +36,6 @@ def _keys(seed: int, count: int, joints: int) -> np.ndarray:
 
 
 @settings(max_examples=80, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 30), joints=st.integers(1, 12))
-def test_the_moving_joints_are_the_reference_s(seed, count, joints):
-    keys = _keys(seed, count, joints)
-    found = native.moving_joints(keys, STILL)
-    assert found.shape == (joints,)
-    assert np.array_equal(found, reference_keys.moving_joints(keys, STILL))
-
-
-@settings(max_examples=80, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 30), joints=st.integers(0, 12))
 def test_the_kept_keys_are_the_reference_s(seed, count, joints):
     rotations = np.ascontiguousarray(np.transpose(_keys(seed, count, max(joints, 1)),
@@ -54,22 +45,18 @@ def test_the_kept_keys_are_the_reference_s(seed, count, joints):
     assert np.array_equal(found, reference_keys.kept_keys(rotations, STILL))
 
 
-def test_the_kernels_tell_what_moves_and_what_is_kept():
+def test_the_kernel_keeps_the_keys_that_move_or_end():
     keys = np.zeros((5, 3, 4))
     keys[:, :, 0] = 1.0
     keys[2:, 1, 1] = 0.5  # joint 1 turns at key 2 and holds
     keys[3, 2, 3] = STILL / 2  # joint 2 drifts less than the tolerance
-    assert native.moving_joints(keys, STILL).tolist() == [False, True, False]
     kept = native.kept_keys(np.transpose(keys, (1, 0, 2)), STILL)
     assert kept[0].tolist() == [True, False, False, False, True]
     assert kept[1].tolist() == [True, True, True, False, True]  # either side of the turn
     assert kept[2].tolist() == [True, False, False, False, True]
 
 
-@pytest.mark.parametrize("shape", [(0, 3, 4), (4, 3, 3), (4, 3)])
-def test_the_kernels_refuse_arrays_of_the_wrong_shape(shape):
-    with pytest.raises(ValueError, match="moving_joints"):
-        native.moving_joints(np.zeros(shape), STILL)
-    if len(shape) != 3 or shape[2] != 4:
-        with pytest.raises(ValueError, match="kept_keys"):
-            native.kept_keys(np.zeros(shape), STILL)
+@pytest.mark.parametrize("shape", [(4, 3, 3), (4, 3)])
+def test_the_kernel_refuses_arrays_of_the_wrong_shape(shape):
+    with pytest.raises(ValueError, match="kept_keys"):
+        native.kept_keys(np.zeros(shape), STILL)

@@ -137,8 +137,6 @@ def _load() -> ctypes.CDLL:
     library.key_angles.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, _I64, ctypes.c_int64,
                                    _U8, _F64, _F64, *order, _F64]
     library.key_angles.restype = None
-    library.moving_joints.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, _U8]
-    library.moving_joints.restype = None
     library.kept_keys.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, _U8]
     library.kept_keys.restype = None
     return library
@@ -485,18 +483,6 @@ def key_angles(keys: np.ndarray, index: np.ndarray, moved: np.ndarray, lo: np.nd
     _LIBRARY.key_angles(_at(keys), count, joints, _at(index), width, _at(moved), _at(lo),
                         _at(hi), *order, _at(out))
     return out
-
-
-def moving_joints(keys: np.ndarray, tolerance: float) -> np.ndarray:
-    """``keys.c``'s ``moving_joints``: which joints (J,) of keys (K, J, 4) have some key more
-    than ``tolerance`` off their first in some component; see
-    :func:`slcompile.solve.motion._finish`."""
-    keys = np.ascontiguousarray(keys, dtype=np.float64)
-    if keys.ndim != 3 or keys.shape[2] != 4 or not len(keys):
-        raise ValueError(f"moving_joints: keys {keys.shape}")
-    moving = np.empty(keys.shape[1], np.uint8)
-    _LIBRARY.moving_joints(_at(keys), len(keys), keys.shape[1], float(tolerance), _at(moving))
-    return moving.view(bool)
 
 
 def kept_keys(rotations: np.ndarray, tolerance: float) -> np.ndarray:

@@ -29,7 +29,7 @@ from slcompile.solve.clearance import TorsoClearance, Via
 from slcompile.solve.face import face_tracks
 from slcompile.solve.layout import Laid, MotionOptions, lay_out, transition_frames
 from slcompile.solve.interpolate import PoseInterpolator
-from slcompile.solve.quaternions import angles_between, slerp
+from slcompile.solve.quaternions import angles_between, any_of_four, slerp
 from slcompile.solve.reach import solve_samples
 from slcompile.solve.samples import plan_samples
 
@@ -311,8 +311,10 @@ def _finish(laid: Laid, dense: np.ndarray, dense_frames: np.ndarray, where: np.n
     if joints:
         # a joint moves where some key is more than STILL off its first in some component: the
         # largest and the smallest key against the first tell (rounding keeps the order of
-        # differences), in one pass in C (slcompile/native/keys.c)
-        moving = native.moving_joints(dense, STILL)
+        # differences), two reductions instead of a difference of every key
+        first = dense[0]
+        moving = any_of_four((dense.max(axis=0) - first > STILL)
+                             | (first - dense.min(axis=0) > STILL))
         rotations = np.transpose(dense, (1, 0, 2))[moving]
     else:
         moving, rotations = np.zeros(0, bool), np.zeros((0, len(dense), 4))
