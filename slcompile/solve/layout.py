@@ -98,17 +98,14 @@ def _posed(plan: Plan, index: int, samples, solved, body: BodyModel) -> Posed:
         rows, result = samples[(index, side)], solved[(index, side)]
         fingers = finger_joints(body, side)
         # each (handshape, curl) looked up once: a hand's samples share a few
-        shapes: dict[tuple[str, float], tuple[np.ndarray, int]] = {}
-        for row in rows:
-            if (row.handshape, row.curl) not in shapes:
-                shapes[(row.handshape, row.curl)] = (
-                    body.finger_array(row.handshape, side, row.curl, fingers),
-                    body.hand(row.handshape, side, row.curl).clamped)
-        of_rows = [shapes[(row.handshape, row.curl)] for row in rows]
-        side_poses[side] = np.concatenate(
-            [result.arm, np.stack([fingers_array for fingers_array, _ in of_rows])], axis=1)
+        shapes: dict[tuple[str, float], int] = {}
+        which = [shapes.setdefault((row.handshape, row.curl), len(shapes)) for row in rows]
+        finger_rows = np.stack([body.finger_array(shape, side, curl, fingers)
+                                for shape, curl in shapes])[which]
+        side_poses[side] = np.concatenate([result.arm, finger_rows], axis=1)
         by_phase[side] = _rows_by_phase(rows)
-        clamped += int(result.clamped.sum()) + sum(count for _, count in of_rows)
+        counts = [body.hand(shape, side, curl).clamped for shape, curl in shapes]
+        clamped += int(result.clamped.sum()) + sum(counts[n] for n in which)
     # per phase, the poses (M, J, 4) of all hands and where the wrists are
     phase_poses: list[np.ndarray] = []
     wrists: list[np.ndarray] = []
@@ -133,9 +130,13 @@ def _posed(plan: Plan, index: int, samples, solved, body: BodyModel) -> Posed:
             if not picked and last_row[side] >= 0:  # the hand keeps its last pose
                 picked = [last_row[side]]
             if picked:
-                take = picked if len(picked) == count else \
-                    [picked[min(k * len(picked) // count, len(picked) - 1)]
-                     for k in range(count)]
+                if len(picked) == count and picked[-1] - picked[0] == count - 1:
+                    take = slice(picked[0], picked[-1] + 1)  # a run of rows (most are)
+                elif len(picked) == count:
+                    take = picked
+                else:
+                    take = [picked[min(k * len(picked) // count, len(picked) - 1)]
+                            for k in range(count)]
                 poses[:, column:column + width] = side_poses[side][take]
                 wrist_here[:, s_index] = solved[(index, side)].wrist[take]
                 last_row[side] = picked[-1]
