@@ -1,7 +1,7 @@
-"""Which keys a solved sign keeps, as it was worked out in numpy before it moved to C
-(``slcompile/native/keys.c``): the reference that tests/test_native_keys.py holds the C
-kernel to.  ``kept_keys`` is the former test in ``slcompile.solve.motion.keyed_groups``,
-unchanged."""
+"""What a solved sign's keys tell, as it was worked out in numpy before it moved to C
+(``slcompile/native/keys.c``): the references that tests/test_native_keys.py holds the C
+kernels to.  ``kept_keys`` is the former test in ``slcompile.solve.motion.keyed_groups``,
+``nearest_dots`` the former first line of ``frames_to_add``, unchanged."""
 
 from __future__ import annotations
 
@@ -15,3 +15,7 @@ def kept_keys(rotations: np.ndarray, tolerance: float) -> np.ndarray:
     keep = np.ones(rotations.shape[:2], bool)
     keep[:, 1:-1] = ~(still[:, :-1] & still[:, 1:])
     return keep
+
+
+def nearest_dots(dense: np.ndarray) -> np.ndarray:
+    return np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)

@@ -1,7 +1,8 @@
-"""Which keys of a solved sign's joints are kept, worked out in C (slcompile/native/keys.c),
-against the numpy form it replaced (tests/reference_keys.py): the same answers for keys that
-hold still, drift by about the tolerance (a hair either side of it, and exactly it) or jump,
-and for one or two keys."""
+"""What a solved sign's keys tell, worked out in C (slcompile/native/keys.c), against the numpy
+forms they replaced (tests/reference_keys.py): which keys are kept, the same for keys that hold
+still, drift by about the tolerance (a hair either side of it, and exactly it) or jump, and for
+one or two keys; and the nearest dot of each step over the joints, to the bit (numpy's einsum
+sums four here in two lanes, (p0 + p2) + (p1 + p3), which the C does too)."""
 
 from __future__ import annotations
 
@@ -60,3 +61,14 @@ def test_the_kernel_keeps_the_keys_that_move_or_end():
 def test_the_kernel_refuses_arrays_of_the_wrong_shape(shape):
     with pytest.raises(ValueError, match="kept_keys"):
         native.kept_keys(np.zeros(shape), STILL)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 200), joints=st.integers(1, 60))
+def test_the_nearest_dots_are_the_reference_s(seed, count, joints):
+    rng = np.random.default_rng(seed)
+    keys = rng.normal(size=(count, joints, 4)) * 10.0 ** rng.uniform(-3, 3, (count, joints, 4))
+    keys[rng.random(count) < 0.3] *= -1.0
+    found = native.nearest_dots(keys)
+    assert found.shape == (count - 1,)
+    assert np.array_equal(found, reference_keys.nearest_dots(keys))

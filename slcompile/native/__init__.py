@@ -139,6 +139,8 @@ def _load() -> ctypes.CDLL:
     library.key_angles.restype = None
     library.kept_keys.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, _U8]
     library.kept_keys.restype = None
+    library.nearest_dots.argtypes = [_F64, ctypes.c_int64, ctypes.c_int64, _F64]
+    library.nearest_dots.restype = None
     return library
 
 
@@ -496,3 +498,14 @@ def kept_keys(rotations: np.ndarray, tolerance: float) -> np.ndarray:
     _LIBRARY.kept_keys(_at(rotations), rotations.shape[0], rotations.shape[1], float(tolerance),
                        _at(kept))
     return kept.view(bool)
+
+
+def nearest_dots(keys: np.ndarray) -> np.ndarray:
+    """``keys.c``'s ``nearest_dots``: per step between keys (K, J, 4), the smallest |dot| of a
+    joint's two quaternions (K - 1,); see :func:`slcompile.solve.motion.frames_to_add`."""
+    keys = np.ascontiguousarray(keys, dtype=np.float64)
+    if keys.ndim != 3 or keys.shape[2] != 4 or not keys.shape[1]:
+        raise ValueError(f"nearest_dots: keys {keys.shape}")
+    out = np.empty(max(len(keys) - 1, 0))
+    _LIBRARY.nearest_dots(_at(keys), len(keys), keys.shape[1], _at(out))
+    return out

@@ -1,8 +1,10 @@
-/* Which keys of a solved sign's joints add something to the interpolation
- * (slcompile.solve.motion.keyed_groups), in one pass over the keys instead of numpy's
- * temporaries over every key (2.4 times as fast on a sign's keys).  The same comparisons as
- * the numpy form it replaced (tests/reference_keys.py), so the same answers.  (Which joints
- * move at all, _finish's test, took as long in C as numpy's reductions: it stays numpy.) */
+/* What a solved sign's keys tell (slcompile.solve.motion): which keys of its joints add
+ * something to the interpolation (kept_keys, for keyed_groups; 2.4 times as fast as numpy's
+ * temporaries on a sign's keys), and how far its joints turn at most over each step of the
+ * densified keys (nearest_dots, for frames_to_add), in one pass over the keys each.  The same
+ * comparisons and sums as the numpy forms they replaced (tests/reference_keys.py), so the same
+ * answers.  (Which joints move at all, _finish's test, took as long in C as numpy's
+ * reductions: it stays numpy.) */
 #include <math.h>
 #include <stdint.h>
 
@@ -27,5 +29,22 @@ void kept_keys(const double *rotations, int64_t joints, int64_t count, double to
             keep[k] = (uint8_t)(k == 0 || k + 1 == count || !(still_before && still_after));
             still_before = still_after;
         }
+    }
+}
+
+/* For motion.frames_to_add: per step from key k to k + 1 of dense keys (count, joints, 4),
+ * the smallest |dot| of a joint's two quaternions over the joints (the joint that turns
+ * furthest over the step), the dot summed as numpy's einsum sums four here: (p0 + p2) + (p1
+ * + p3), two lanes added. */
+void nearest_dots(const double *keys, int64_t count, int64_t joints, double *out) {
+    for (int64_t k = 0; k + 1 < count; k++) {
+        const double *a = keys + 4 * joints * k, *b = a + 4 * joints;
+        double least = 0.0;
+        for (int64_t j = 0; j < joints; j++) {
+            const double *p = a + 4 * j, *q = b + 4 * j;
+            double dot = fabs((p[0] * q[0] + p[2] * q[2]) + (p[1] * q[1] + p[3] * q[3]));
+            least = j == 0 ? dot : np_minimum(least, dot);
+        }
+        out[k] = least;
     }
 }

@@ -297,7 +297,7 @@ def frames_to_add(dense: np.ndarray, where: np.ndarray, frames: np.ndarray, ease
     # every joint's own way; one arc cosine per step, not per joint), per interval (a
     # running sum over all the signs would carry the rounding of the signs before into this
     # one's intervals): the last key is the last dense one
-    nearest = np.abs(np.einsum("kji,kji->kj", dense[:-1], dense[1:])).min(axis=1)
+    nearest = native.nearest_dots(dense)  # in C: slcompile/native/keys.c
     way = np.degrees(np.add.reduceat(2 * np.arccos(np.clip(nearest, 0.0, 1.0)), where[:-1]))
     needed = way * np.where(eased, timing.EASE_PEAK_FACTOR, 1.0) / timing.PEAK_DEGREES_S
     return np.where(cut, 0.0, np.ceil(needed * fps - np.diff(frames) - 1e-9))
