@@ -49,14 +49,19 @@ def json_text(value: Any) -> str:
     """The glTF's JSON form: compact, sorted keys, no NaN, UTF-8 text as it is.  Frozen JSON
     data (:func:`slcompile.ir.pose.freeze_json`: read-only mappings, tuples) is written as
     the dicts and lists it stands for."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False,
-                      ensure_ascii=False, default=_as_dict)
+    return _ENCODER.encode(value)
 
 
 def _as_dict(value: Any) -> dict:
     if type(value) is MappingProxyType or isinstance(value, Mapping):  # frozen extras first
         return dict(value)
     raise TypeError(f"{type(value).__name__} cannot be written as JSON")
+
+
+_ENCODER = json.JSONEncoder(sort_keys=True, separators=(",", ":"), allow_nan=False,
+                            ensure_ascii=False, default=_as_dict)
+"""What ``json.dumps`` with these options makes for each call, made once (it keeps no state
+between calls: a clip's name and extras are written many thousand times in a batch)."""
 
 
 def json_text_spliced(value: Mapping[str, Any], known: Mapping[str, tuple[Any, str]]) -> str:
