@@ -1,11 +1,12 @@
 """The densifier's check of its steps and its inserted keys as they were written in numpy
 before they moved to C (``slcompile/native/slerps.c``, ``densify.c``): the references that
 tests/test_native_slerps.py and test_native_densify.py hold the C kernels to.
-``slerps_inside``, ``strays_along``, ``lock_sine_along`` and ``densify`` are the former
+``slerps_inside``, ``strays_along``, ``lock_sine_along`` and ``key_angles`` are the former
 ``slcompile.solve.interpolate.PoseInterpolator._slerps_inside``, ``_strays_along``,
-``_lock_sine_along`` and ``densify``, unchanged but for taking the interpolator as their first
-argument (``key_angles`` the former ``_key_angles``, of the group's own columns); ``coupling``
-is the former ``slcompile.solve.interpolate._coupling``."""
+``_lock_sine_along`` and ``_key_angles`` (of the group's own columns), unchanged but for taking
+the interpolator as their first argument; ``densify`` is the former ``densify`` with its steps
+found as the interpolator finds them (the part that stayed Python); ``coupling`` is the former
+``slcompile.solve.interpolate._coupling``."""
 
 from __future__ import annotations
 
@@ -13,10 +14,9 @@ import numpy as np
 
 from slcompile.body.limits import (clamp_distance, euler_in_box, halfway_outside, outside_box,
                                    quaternion_from_euler)
-from slcompile.solve.interpolate import (EASE_PEAK, FEWER_STEPS, GIMBAL_FLOOR, INSIDE_RADIANS,
-                                         LOCK_PASS, LOCK_SAMPLES, NEAREST_SPREAD, SLERP_PRODUCT,
-                                         _sine_form)
-from slcompile.solve.quaternions import any_of_four, slerp
+from slcompile.solve.interpolate import (GIMBAL_FLOOR, INSIDE_RADIANS, LOCK_PASS, LOCK_SAMPLES,
+                                         NEAREST_SPREAD, SLERP_PRODUCT, _insertions, _sine_form)
+from slcompile.solve.quaternions import slerp
 from slcompile.solve.timing import minimum_jerk
 
 
@@ -123,50 +123,15 @@ def lock_sine_along(order: str, q0: np.ndarray, q1: np.ndarray
 def densify(self, keys: np.ndarray, times: np.ndarray, eased: np.ndarray | None = None,
             least: int = 1, cut: np.ndarray | None = None
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The former ``PoseInterpolator.densify``: its inserted keys made in numpy."""
+    """The former ``PoseInterpolator.densify``: its steps as the interpolator finds them
+    (``_steps_needed``, ``_insertions``: unchanged), its inserted keys made in numpy."""
     if len(keys) < 2 or not len(self.joints):
         return keys, times, np.arange(len(keys))
     eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
-    needed = np.where(eased, least, 1)
-    moved = any_of_four(keys[1:] != keys[:-1])  # (K - 1, J)
-    angles, coupled = {}, {}
-    for order, index in self._groups.items():
-        if order is None:
-            continue
-        angles[order] = key_angles(self, order, keys[:, index], moved[:, index])
-        coupled[order] = coupling(angles[order][:-1], angles[order][1:])
-        root = np.sqrt(coupled[order].max(axis=-1) / SLERP_PRODUCT)
-        # minimum-jerk keys are densest at the ends: the middle intervals are up to 1.875
-        # times the average
-        wanted = np.ceil(np.where(eased, EASE_PEAK * root, root)).astype(int)
-        needed = np.maximum(needed, wanted)
-    base = np.where(eased, least, 1)
-    if cut is not None:
-        needed[np.asarray(cut, bool)] = 1
-        base[np.asarray(cut, bool)] = 1
-    # the bound is loose (a slerp near the box's middle stays inside it): fewer steps
-    # where the slerps between them are checked to stay inside
-    for share in FEWER_STEPS:
-        more = np.flatnonzero(needed > base)
-        if not len(more):
-            break
-        fewer = np.maximum(base[more], np.ceil(needed[more] * share).astype(int))
-        trial = more[fewer < needed[more]]
-        fewer = fewer[fewer < needed[more]]
-        if len(trial):
-            inside = self._slerps_inside(angles, coupled, trial, fewer, eased[trial])
-            needed[trial[inside]] = fewer[inside]
-    self._steps_near_lock(angles, coupled, needed, eased, cut)
+    needed, moved, angles = self._steps_needed(keys, eased, least, cut)
     if needed.max() <= 1:
         return keys, times, np.arange(len(keys))
-    # every inserted key: the pair it falls in, its step and its fraction of the way
-    gaps = needed - 1
-    pair = np.repeat(np.arange(len(needed)), gaps)
-    step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
-    uniform = step / needed[pair]
-    fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
-    positions = np.concatenate([[0], np.cumsum(needed)])
-    slots = positions[pair] + step.astype(int)
+    pair, uniform, fraction, positions, slots = _insertions(needed, eased)
     out_keys = np.empty((positions[-1] + 1, len(self.joints), 4))
     out_times = np.empty(positions[-1] + 1)
     out_keys[positions], out_times[positions] = keys, times

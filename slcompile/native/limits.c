@@ -217,7 +217,7 @@ void clamp_rows(const double *quats, int64_t rows, int axis_i, int axis_j, int a
             best_gimbal_split(first, lo, hi, o, split);
             other_euler(split, split_other);
             double split_excess = np_minimum(box_excess(split, lo, hi),
-                                         box_excess(split_other, lo, hi));
+                                             box_excess(split_other, lo, hi));
             quaternion(split, o, at_lock_q);
             double at_lock = angle_between(unit, at_lock_q);
             if (split_excess <= tolerance && at_lock <= tolerance) excess = 0.0;

@@ -176,6 +176,36 @@ class PoseInterpolator:
         if len(keys) < 2 or not len(self.joints):
             return keys, times, np.arange(len(keys))
         eased = np.zeros(len(keys) - 1, bool) if eased is None else np.asarray(eased, bool)
+        needed, moved, angles = self._steps_needed(keys, eased, least, cut)
+        if needed.max() <= 1:
+            return keys, times, np.arange(len(keys))
+        pair, uniform, fraction, positions, slots = _insertions(needed, eased)
+        # each inserted key starts as its interval's first (one gather: the keys after each
+        # given one are its interval's); the joints that move over the interval are then
+        # interpolated (most finger joints hold still and keep their key)
+        source = np.repeat(np.arange(len(keys)), np.append(needed, 1))
+        out_keys = np.asarray(keys, float)[source]
+        out_times = np.asarray(times, float)[source]
+        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
+        for order, index in self._groups.items():
+            if order is not None:
+                native.inserted_keys(out_keys, angles[order], index, moved, pair, slots,
+                                     fraction, kernel_order(order))
+                continue
+            # free joints slerped, each (key, joint) found by its row in the flat view
+            which, column = np.nonzero(moved[pair][:, index])
+            if len(which):
+                joint = index[column]
+                rows = slots[which] * len(self.joints) + joint
+                flat_keys = out_keys.reshape(-1, 4)
+                flat_keys[rows] = slerp(flat_keys[rows], keys[pair[which] + 1, joint],
+                                        fraction[which])
+        return out_keys, out_times, positions
+
+    def _steps_needed(self, keys: np.ndarray, eased: np.ndarray, least: int,
+                      cut: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, dict]:
+        """:meth:`densify`'s steps per interval (K - 1,), with which joints move over each
+        (K - 1, J) and the keys' Euler angles per order group (K, J_g, 3)."""
         needed = np.where(eased, least, 1)
         moved = any_of_four(keys[1:] != keys[:-1])  # (K - 1, J)
         angles, coupled = {}, {}
@@ -206,37 +236,7 @@ class PoseInterpolator:
                 inside = self._slerps_inside(angles, coupled, trial, fewer, eased[trial])
                 needed[trial[inside]] = fewer[inside]
         self._steps_near_lock(angles, coupled, needed, eased, cut)
-        if needed.max() <= 1:
-            return keys, times, np.arange(len(keys))
-        # every inserted key: the pair it falls in, its step and its fraction of the way
-        gaps = needed - 1
-        pair = np.repeat(np.arange(len(needed)), gaps)
-        step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
-        uniform = step / needed[pair]
-        fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
-        positions = np.concatenate([[0], np.cumsum(needed)])
-        slots = positions[pair] + step.astype(int)
-        # each inserted key starts as its interval's first (one gather: the keys after each
-        # given one are its interval's); the joints that move over the interval are then
-        # interpolated (most finger joints hold still and keep their key)
-        source = np.repeat(np.arange(len(keys)), np.append(needed, 1))
-        out_keys = np.asarray(keys, float)[source]
-        out_times = np.asarray(times, float)[source]
-        out_times[slots] = times[pair] + uniform * (times[pair + 1] - times[pair])
-        for order, index in self._groups.items():
-            if order is not None:
-                native.inserted_keys(out_keys, angles[order], index, moved, pair, slots,
-                                     fraction, kernel_order(order))
-                continue
-            # free joints slerped, each (key, joint) found by its row in the flat view
-            which, column = np.nonzero(moved[pair][:, index])
-            if len(which):
-                joint = index[column]
-                rows = slots[which] * len(self.joints) + joint
-                flat_keys = out_keys.reshape(-1, 4)
-                flat_keys[rows] = slerp(flat_keys[rows], keys[pair[which] + 1, joint],
-                                        fraction[which])
-        return out_keys, out_times, positions
+        return needed, moved, angles
 
     def _steps_near_lock(self, angles: dict, coupled: dict, needed: np.ndarray,
                          eased: np.ndarray, cut: np.ndarray | None) -> None:
@@ -318,6 +318,20 @@ def _sine_form(order: str) -> np.ndarray:
     entry = matrix_from_quaternion(np.concatenate([pairs, basis]))[:, last, first]
     single = entry[16:]
     return (entry[:16].reshape(4, 4) - single[:, None] - single[None]) / 2
+
+
+def _insertions(needed: np.ndarray, eased: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Every key a densify inserts for ``needed`` steps per interval (K - 1,): the interval it
+    falls in, its even and its eased fraction of the way (minimum-jerk where ``eased``), and
+    the given keys' places among the keys (K,) and its own."""
+    gaps = needed - 1
+    pair = np.repeat(np.arange(len(needed)), gaps)
+    step = (np.arange(len(pair)) - np.repeat(np.cumsum(gaps) - gaps, gaps) + 1).astype(float)
+    uniform = step / needed[pair]
+    fraction = np.where(eased[pair], minimum_jerk(uniform), uniform)
+    positions = np.concatenate([[0], np.cumsum(needed)])
+    slots = positions[pair] + step.astype(int)
+    return pair, uniform, fraction, positions, slots
 
 
 def _coupling(first: np.ndarray, last: np.ndarray) -> np.ndarray:
